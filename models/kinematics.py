@@ -129,7 +129,19 @@ def inverse_kinematics(p: Params, pose, check_limits: bool = True) -> np.ndarray
     a joint leaves its range (unless ``check_limits`` is False).
     """
     pose = _check_pose(pose)
-    u, v, phi = leg_coordinates(p, input_points(p.geometry, pose))
+    return joints_from_points(p, input_points(p.geometry, pose), check_limits)
+
+
+def joints_from_points(p: Params, points, check_limits: bool = True) -> np.ndarray:
+    """All nine joint angles q (9,) [rad] that put the legs' tips at ``points`` (3, 3) [m].
+
+    The points need not form the plate's triangle: this is step 3 of the paper's control
+    law, applied to the corrected targets p*_t. Errors as :func:`inverse_kinematics`.
+    """
+    points = np.asarray(points, dtype=float)
+    if points.shape != (3, 3) or not np.all(np.isfinite(points)):
+        raise ValueError(f"points must be a finite (3, 3) array [A_1; A_2; A_3], got {points!r}")
+    u, v, phi = leg_coordinates(p, points)
     q = np.empty(9)
     for i in range(N_LEGS):
         q[2 * i], q[2 * i + 1] = five_bar_ik(p, i, u[i], v[i])
@@ -321,6 +333,7 @@ def forward_kinematics(p: Params, joints, guess=None, tol: float = 1e-13,
 __all__ = [
     "JOINT_NAMES", "MOTORS", "SWINGS", "FKResult", "check_joint_limits", "constraint_jacobians",
     "elbows", "euler_to_twist", "five_bar_ik", "forward_kinematics", "inverse_kinematics",
-    "leg_coordinates", "leg_points", "loop_residual", "pose_from_points", "rotation",
+    "joints_from_points", "leg_coordinates", "leg_points", "loop_residual", "pose_from_points",
+    "rotation",
     "twist_jacobian",
 ]
