@@ -44,7 +44,7 @@ def capability_lp(w: np.ndarray, direction: np.ndarray, tau_max: float) -> float
     res = linprog(c, A_eq=a_eq, b_eq=np.zeros(m), bounds=bounds, method="highs")
     if res.status != 0:
         raise ModelError(f"force-capability LP failed: {res.message} (status {res.status})")
-    return float(res.x[-1])
+    return max(0.0, float(res.x[-1]))  # alpha >= 0 by its bound; drop HiGHS's -0.0
 
 
 def capability_by_vertices(w: np.ndarray, direction: np.ndarray, tau_max: float) -> float:

@@ -274,6 +274,23 @@ def euler_to_twist(pose) -> np.ndarray:
     return t
 
 
+_MAX_STEP = 0.05  # [m | rad] largest Newton step of forward_kinematics
+
+
+def _line_search(p: Params, pose, q, f, dx, redundant: bool):
+    norm0 = float(f @ f)
+    for _ in range(30):
+        new_pose = pose + dx[:6]
+        new_q = q.copy()
+        if not redundant:
+            new_q[SWINGS] += dx[6:]
+        new_f = loop_residual(p, new_pose, new_q)
+        if float(new_f @ new_f) <= norm0 or float(np.max(np.abs(dx))) < 1e-15:
+            return new_pose, new_q, new_f, dx
+        dx = 0.5 * dx
+    return new_pose, new_q, new_f, dx
+
+
 @dataclass(frozen=True)
 class FKResult:
     pose: np.ndarray  # (6,)
@@ -304,16 +321,15 @@ def forward_kinematics(p: Params, joints, guess=None, tol: float = 1e-13,
     q = joints.copy() if redundant else np.concatenate(
         [joints, inverse_kinematics(p, pose, check_limits=False)[SWINGS]])
     step = np.inf
+    f = loop_residual(p, pose, q)
     for it in range(1, max_iter + 1):
-        f = loop_residual(p, pose, q)
         jp, jt = constraint_jacobians(p, pose, q)
-        if redundant:
-            dx = np.linalg.lstsq(jp, -f, rcond=None)[0]
-            pose += dx
-        else:
-            dx = np.linalg.lstsq(np.hstack([jp, jt[:, SWINGS]]), -f, rcond=None)[0]
-            pose += dx[:6]
-            q[SWINGS] += dx[6:]
+        jac = jp if redundant else np.hstack([jp, jt[:, SWINGS]])
+        dx = np.linalg.lstsq(jac, -f, rcond=None)[0]
+        # Damped Newton: bound the step, then halve it until the residual decreases, so a
+        # far guess cannot throw the iteration out of the workspace.
+        dx *= min(1.0, _MAX_STEP / max(float(np.max(np.abs(dx))), 1e-300))
+        pose, q, f, dx = _line_search(p, pose, q, f, dx, redundant)
         step = float(np.max(np.abs(dx)))
         if not np.all(np.isfinite(pose)) or abs(pose[4]) >= np.pi / 2:
             break
