@@ -1,0 +1,158 @@
+/* Co-simulation driver shared by the FMI 2 and FMI 3 glue (see cosimulation.h). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cosimulation.h"
+
+static void route(void *ctx, MStatus status, const char *message) {
+    Instance *inst = (Instance *)ctx;
+    if (status < M_WARNING && !inst->logging_on) return;  /* warnings and errors always */
+    if (inst->emit)
+        inst->emit(inst, status, status >= M_ERROR ? "logStatusError" :
+                   status == M_WARNING ? "logStatusWarning" : "logEvents", message);
+}
+
+void cs_log(Instance *inst, MStatus status, const char *fmt, ...) {
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    route(inst, status, buf);
+}
+
+Instance *cs_instantiate(const char *name, EmitFn emit, const void *callbacks, void *env,
+                         int logging_on) {
+    Instance *inst = (Instance *)calloc(1, sizeof *inst);
+    if (!inst) return NULL;
+    inst->name = (char *)malloc(strlen(name ? name : "") + 1);
+    if (!inst->name) {
+        free(inst);
+        return NULL;
+    }
+    strcpy(inst->name, name ? name : "");
+    inst->emit = emit;
+    inst->callbacks = callbacks;
+    inst->env = env;
+    inst->logging_on = logging_on;
+    inst->logger.fn = route;
+    inst->logger.ctx = inst;
+    cs_reset(inst);
+    return inst;
+}
+
+void cs_free(Instance *inst) {
+    if (!inst) return;
+    free(inst->name);
+    free(inst);
+}
+
+void cs_reset(Instance *inst) {
+    model_defaults(&inst->m);
+    inst->state = S_INSTANTIATED;
+    inst->start_time = inst->time = 0.0;
+    inst->next_sample = 1;
+}
+
+const char *cs_state_name(State s) {
+    switch (s) {
+    case S_START_AND_END: return "StartAndEnd";
+    case S_INSTANTIATED: return "Instantiated";
+    case S_INITIALIZATION_MODE: return "InitializationMode";
+    case S_STEP_MODE: return "StepMode";
+    case S_TERMINATED: return "Terminated";
+    default: return "?";
+    }
+}
+
+int cs_reject(Instance *inst, const char *function, int allowed_states) {
+    if (inst->state & allowed_states) return 0;
+    cs_log(inst, M_ERROR, "%s: illegal call sequence: not allowed in state %s", function,
+           cs_state_name(inst->state));
+    return 1;
+}
+
+MStatus cs_exit_initialization(Instance *inst) {
+    MStatus s = model_initialize(&inst->m, &inst->logger);
+    inst->time = inst->start_time;
+    inst->next_sample = 1;
+    return s;
+}
+
+/* Sample and hold: apply every sample instant t_n = start + n T_s with t < t_n <= t + h,
+ * each from the inputs held over the step; the outputs at t + h are those of the latest. */
+MStatus cs_do_step(Instance *inst, double t, double h) {
+    const double ts = inst->m.sample_period;
+    const double t_end = t + h;
+    MStatus worst = M_OK;
+    if (!(h > 0.0) || !isfinite(h)) {
+        cs_log(inst, M_ERROR, "DoStep: communicationStepSize = %g is not allowed; it must be "
+               "positive and finite", h);
+        return M_ERROR;
+    }
+    if (!(fabs(t - inst->time) <= TIME_EPS * fmax(1.0, fabs(inst->time)))) {
+        cs_log(inst, M_ERROR, "DoStep: currentCommunicationPoint = %.17g s does not match the "
+               "FMU's time %.17g s", t, inst->time);
+        return M_ERROR;
+    }
+    while (inst->start_time + inst->next_sample * ts <= t_end + TIME_EPS * ts) {
+        MStatus s = model_sample(&inst->m, &inst->logger);
+        if (s > worst) worst = s;
+        inst->next_sample++;
+    }
+    inst->time = t_end;
+    return worst;
+}
+
+MStatus cs_get_real(Instance *inst, unsigned vr, double *value) {
+    if (vr == vr_time) {
+        *value = inst->time;
+        return M_OK;
+    }
+    return model_get_real(&inst->m, vr, value, &inst->logger);
+}
+
+MStatus cs_set_real(Instance *inst, unsigned vr, double value) {
+    return model_set_real(&inst->m, vr, value, inst->state == S_STEP_MODE, &inst->logger);
+}
+
+MStatus cs_get_integer(Instance *inst, unsigned vr, int *value) {
+    return model_get_integer(&inst->m, vr, value, &inst->logger);
+}
+
+MStatus cs_set_integer(Instance *inst, unsigned vr, int value) {
+    return model_set_integer(&inst->m, vr, value, inst->state == S_STEP_MODE, &inst->logger);
+}
+
+MStatus cs_get_boolean(Instance *inst, unsigned vr, int *value) {
+    return model_get_boolean(&inst->m, vr, value, &inst->logger);
+}
+
+MStatus cs_set_boolean(Instance *inst, unsigned vr, int value) {
+    return model_set_boolean(&inst->m, vr, value, inst->state == S_STEP_MODE, &inst->logger);
+}
+
+InstanceState *cs_get_state(Instance *inst, InstanceState *reuse) {
+    InstanceState *s = reuse ? reuse : (InstanceState *)malloc(sizeof *s);
+    if (!s) {
+        cs_log(inst, M_ERROR, "GetFMUState: out of memory");
+        return NULL;
+    }
+    s->m = inst->m;
+    s->state = inst->state;
+    s->start_time = inst->start_time;
+    s->time = inst->time;
+    s->next_sample = inst->next_sample;
+    return s;
+}
+
+void cs_set_state(Instance *inst, const InstanceState *s) {
+    inst->m = s->m;
+    inst->state = s->state;
+    inst->start_time = s->start_time;
+    inst->time = s->time;
+    inst->next_sample = s->next_sample;
+}

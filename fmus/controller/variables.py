@@ -1,0 +1,160 @@
+"""The controller FMU's variables: the ONE table of value references, units and start values.
+
+Everything that names a variable is generated from :data:`VARIABLES`: the C header
+``variables.h`` (an enum of value references and the ``START_*`` defaults that
+``model.c`` uses) and the FMI 2 and FMI 3 ``modelDescription.xml`` (see
+:mod:`fmus.controller.describe`). Start values of the geometry, joint limits, gain and
+sample period come from the parameter file via :func:`models.load_params`, so the Python
+model and the C controller read the same numbers.
+
+SI units everywhere except the internal stiffness, which the paper gives in N/mm: its
+variables are named ``k_i1_n_per_mm`` etc. and converted to N/m inside ``model.c``.
+
+>>> [v.name for v in VARIABLES[:3]]
+['time', 'x_target', 'y_target']
+>>> len({v.vr for v in VARIABLES}) == len(VARIABLES)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from models.parameters import Params
+
+# Status codes of the ``status`` output; model.c has the same enum (generated from here).
+STATUS_CODES = {
+    "OK": (0, "targets computed from the newest sample"),
+    "BOUNDED": (1, "targets computed, correction scaled down to max_correction"),
+    "HELD_NONFINITE": (2, "an input is NaN or infinite: last valid targets held"),
+    "HELD_UNREACHABLE": (3, "a leg cannot reach its corrected input point: targets held"),
+    "HELD_JOINT_LIMIT": (4, "a joint target is outside its range: targets held"),
+    "HELD_SINGULAR": (5, "an input point on its swing axis (swing undefined): targets held"),
+}
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    vr: int
+    type: str  # "Real" | "Integer" | "Boolean"
+    causality: str  # independent | input | output | parameter
+    variability: str  # continuous | discrete | fixed | tunable
+    description: str
+    unit: str | None = None
+    start: Callable[[Params], float | int | bool] | None = None
+
+
+def _const(value):
+    return lambda p: value
+
+
+_JOINTS = ("theta_11", "theta_12", "theta_21", "theta_22", "theta_31", "theta_32",
+           "phi_1", "phi_2", "phi_3")
+_GEOMETRY = (
+    ("base_inradius", "base centroid to edge midpoint (swing axis)"),
+    ("plate_circumradius", "plate centre to input point A_i"),
+    ("nominal_height", "plate centre height of the nominal pose (fallback target)"),
+    ("motor_half_spacing", "five-bar motors at u = -d and +d on the swing axis"),
+    ("proximal_length", "five-bar proximal link l1, motor to elbow"),
+    ("distal_length", "five-bar distal link l2, elbow to input point"),
+)
+_LIMITS = ("motor1_min", "motor1_max", "motor2_min", "motor2_max", "swing_min", "swing_max")
+
+
+def _table() -> list[Variable]:
+    v: list[Variable] = [Variable("time", 0, "Real", "independent", "continuous",
+                                  "simulation time", "s")]
+
+    def add(*args, **kw):
+        v.append(Variable(args[0], len(v), *args[1:], **kw))
+
+    pose = (("x_target", "m", "plate centre x"), ("y_target", "m", "plate centre y"),
+            ("z_target", "m", "plate centre z"),
+            ("xi_target", "rad", "rotation about fixed x (R = Rz Ry Rx)"),
+            ("eta_target", "rad", "rotation about fixed y"),
+            ("zeta_target", "rad", "rotation about fixed z"))
+    for name, unit, what in pose:
+        start = (lambda p: p.geometry.nominal_height) if name == "z_target" else _const(0.0)
+        add(name, "Real", "input", "continuous", f"pose target P_ot: {what}", unit, start)
+    sides = ("12", "13", "23")
+    for i, side in enumerate(sides, 1):
+        add(f"f_i{i}", "Real", "input", "continuous",
+            f"measured internal force of side {side}, compression positive", "N", _const(0.0))
+    for name in _JOINTS:
+        add(f"{name}_target", "Real", "output", "discrete",
+            f"joint target {name} (sample and hold)", "rad")
+    for i in range(1, 4):
+        add(f"dP_i{i}", "Real", "output", "discrete",
+            f"applied internal displacement dP_i{i} (after the bound)", "m")
+    codes = "; ".join(f"{c} {k}: {d}" for k, (c, d) in STATUS_CODES.items())
+    add("status", "Integer", "output", "discrete", f"sample status: {codes}")
+    add("swings_driven", "Boolean", "output", "discrete",
+        "true in the redundant mode: the plant servos phi_1..3 (else they are passive)")
+    for i in range(1, 4):
+        add(f"k_i{i}_n_per_mm", "Real", "parameter", "tunable",
+            f"internal stiffness k_i{i} (eq 24), > 0", "N/mm",
+            lambda p: p.controller.k_internal / 1e3)
+    add("feedback", "Boolean", "parameter", "tunable",
+        "internal-force feedback on (eq 22-25) or off (position control)", None, _const(True))
+    add("redundant", "Boolean", "parameter", "tunable",
+        "redundant mode: 9 driven joints; off: 6 motors, swings free", None, _const(True))
+    add("integral", "Boolean", "parameter", "tunable",
+        "integral term (our extension): dP_i = K^-1 f + z, z += T_s K^-1 f / integral_time",
+        None, _const(False))
+    add("integral_time", "Real", "parameter", "tunable",
+        "integral time T_I of the integral term, > 0", "s", _const(0.2))
+    add("max_correction", "Real", "parameter", "tunable",
+        "bound on max |dP_i| per sample (scaled down uniformly), > 0", "m", _const(3e-3))
+    add("sample_period", "Real", "parameter", "fixed", "controller sample period T_s, > 0",
+        "s", lambda p: p.controller.sample_period)
+    for name, what in _GEOMETRY:
+        add(name, "Real", "parameter", "fixed", f"geometry: {what}", "m",
+            lambda p, n=name: getattr(p.geometry, n))
+    for name in _LIMITS:
+        add(name, "Real", "parameter", "fixed", f"joint limit {name.replace('_', ' ')}", "rad",
+            lambda p, n=name: getattr(p.joint_limits, n))
+    return v
+
+
+VARIABLES: list[Variable] = _table()
+BY_NAME: dict[str, Variable] = {v.name: v for v in VARIABLES}
+JOINT_OUTPUTS = tuple(f"{n}_target" for n in _JOINTS)
+POSE_INPUTS = ("x_target", "y_target", "z_target", "xi_target", "eta_target", "zeta_target")
+FORCE_INPUTS = ("f_i1", "f_i2", "f_i3")
+
+
+def start_values(p: Params) -> dict[str, float | int | bool]:
+    return {v.name: v.start(p) for v in VARIABLES if v.start is not None}
+
+
+def c_literal(value) -> str:
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, int):
+        return str(value)
+    if not math.isfinite(value):
+        raise ValueError(f"start value {value!r} is not finite")
+    return repr(float(value))
+
+
+def variables_header(p: Params, token: str) -> str:
+    """C header: value-reference enum, status enum, start values, instantiation token."""
+    lines = ["/* Generated by fmus/controller/variables.py from the variable table and",
+             f" * the parameter file {p.source}. Do not edit. */",
+             "#ifndef VARIABLES_H", "#define VARIABLES_H", "",
+             f'#define INSTANTIATION_TOKEN "{token}"', "",
+             "typedef enum {"]
+    lines += [f"    vr_{v.name} = {v.vr}," for v in VARIABLES]
+    lines += ["    N_VARIABLES", "} ValueReference;", "",
+              "#define VARIABLE_NAMES { \\"]
+    lines += [f'    "{v.name}", \\' for v in VARIABLES]
+    lines += ["}", "", "typedef enum {"]
+    lines += [f"    ST_{k} = {c}, /* {d} */" for k, (c, d) in STATUS_CODES.items()]
+    lines += ["} ControllerStatus;", ""]
+    for name, value in start_values(p).items():
+        lines.append(f"#define START_{name} {c_literal(value)}")
+    lines += ["", "#endif", ""]
+    return "\n".join(lines)
