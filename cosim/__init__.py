@@ -1,0 +1,1 @@
+"""Co-simulation of the plant and controller FMUs (fmpy master, SSP handoff, scenarios)."""

@@ -1,0 +1,300 @@
+"""A small, exact fixed-step co-simulation master on fmpy's FMU2Slave / FMU3Slave.
+
+fmpy steps single FMUs; this connects several. Components have their own communication
+steps, all integer multiples of the smallest one (the grid step) and divisors of the
+largest (the macro step): e.g. a 20 ms controller and a 5 ms plant. At every grid point
+``t_k`` each component that is due (``t_k`` a multiple of its step) gets its inputs and is
+stepped from ``t_k`` by its step.
+
+Coupling order, a physical assumption about the real controller's timing:
+
+* ``"gauss-seidel"``: components step in the listed order and each reads the newest outputs,
+  including those just produced at ``t_k`` by the components before it. Controller first,
+  plant second: the controller acts on the measurement at ``t_k`` without delay (a controller
+  whose computation is short against its period).
+* ``"jacobi"``: all due components read the outputs as they were at ``t_k`` before anyone
+  stepped; a component's output reaches the others one of its steps later (a controller
+  whose output is applied at the next sample).
+
+External inputs are functions of time, evaluated at ``t_k`` for the step starting there.
+Values on connections start from the FMUs' outputs after initialisation (``initial="fmu"``)
+or from zero (``initial="zero"``, the convention of fmpy's SSP simulation).
+
+Every grid point records the chosen variables (after the step, at ``t_k + h``) into a numpy
+structured array. A failing FMI call raises :class:`CosimError` naming the component, the
+time and the FMI function, with everything recorded up to it in ``error.partial``.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+COUPLINGS = ("gauss-seidel", "jacobi")
+
+
+class CosimError(RuntimeError):
+    """A co-simulation failed; ``partial`` holds the result recorded up to the failure."""
+
+    def __init__(self, message: str, partial: np.ndarray | None = None, time: float = math.nan):
+        super().__init__(message)
+        self.partial = partial
+        self.time = time
+
+
+@dataclass(frozen=True)
+class Component:
+    """One FMU instance: a name, its file, its communication step [s], start values."""
+
+    name: str
+    fmu: Path
+    step: float
+    parameters: Mapping[str, float | int | bool | str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Connection:
+    """``src`` -> ``dst``, each ``"component.variable"``."""
+
+    src: str
+    dst: str
+
+
+def _split(ref: str) -> tuple[str, str]:
+    comp, sep, var = ref.partition(".")
+    if not sep or not comp or not var:
+        raise ValueError(f"variable reference {ref!r} must be 'component.variable'")
+    return comp, var
+
+
+class Slave:
+    """An instantiated FMU (FMI 2 or 3 co-simulation), variables resolved by name once."""
+
+    def __init__(self, comp: Component, start_time: float, stop_time: float):
+        from fmpy import extract, read_model_description
+
+        path = Path(comp.fmu)
+        if not path.is_file():
+            raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
+        self.name = comp.name
+        self.md = read_model_description(str(path))
+        if self.md.coSimulation is None:
+            raise CosimError(f"component {comp.name!r}: {path.name} has no co-simulation interface")
+        self.version = self.md.fmiVersion
+        self.fatal = False
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.unzip = extract(str(path))
+        kwargs = dict(guid=self.md.guid, unzipDirectory=self.unzip,
+                      modelIdentifier=self.md.coSimulation.modelIdentifier,
+                      instanceName=comp.name)
+        self._call("instantiate", start_time, self._instantiate, kwargs)
+        self._call("initialize", start_time, self._initialize, comp.parameters, start_time,
+                   stop_time)
+
+    def _instantiate(self, kwargs):
+        if self.version.startswith("3"):
+            from fmpy.fmi3 import FMU3Slave
+
+            self.fmu = FMU3Slave(**kwargs)
+            self.fmu.instantiate()
+        else:
+            from fmpy.fmi2 import FMU2Slave
+
+            self.fmu = FMU2Slave(**kwargs)
+            self.fmu.instantiate()
+
+    def _initialize(self, parameters, start_time, stop_time):
+        if self.version.startswith("3"):
+            self.fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+        else:
+            self.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+            self.fmu.enterInitializationMode()
+        for name, value in parameters.items():
+            self.set(name, value)
+        self.fmu.exitInitializationMode()
+
+    def _call(self, what: str, time: float, fun, *args):
+        try:
+            return fun(*args)
+        except CosimError:
+            raise
+        except Exception as exc:  # fmpy's FMICallException and ctypes errors alike
+            # After fmi2Fatal / fmi3Fatal no FMI function may be called, not even free.
+            self.fatal = getattr(exc, "status", None) == 4
+            raise CosimError(f"component {self.name!r} at t = {time:.6g} s: {what} failed: "
+                             f"{exc}", time=time) from exc
+
+    def variable(self, name: str):
+        try:
+            return self.vars[name]
+        except KeyError:
+            raise CosimError(f"component {self.name!r} has no variable {name!r}") from None
+
+    def set(self, name: str, value) -> None:
+        v = self.variable(name)
+        vr = [v.valueReference]
+        kind = v.type
+        if kind in ("Real", "Float64", "Float32"):
+            (self.fmu.setReal if self.version.startswith("2") else self.fmu.setFloat64)(
+                vr, [float(value)])
+        elif kind in ("Integer", "Int32", "Enumeration"):
+            (self.fmu.setInteger if self.version.startswith("2") else self.fmu.setInt32)(
+                vr, [int(value)])
+        elif kind == "Boolean":
+            self.fmu.setBoolean(vr, [bool(value)])
+        elif kind == "String":
+            self.fmu.setString(vr, [str(value)])
+        else:
+            raise CosimError(f"component {self.name!r}: variable {name!r} of type {kind} "
+                             f"is not supported")
+
+    def get(self, name: str):
+        v = self.variable(name)
+        vr = [v.valueReference]
+        two = self.version.startswith("2")
+        if v.type in ("Real", "Float64", "Float32"):
+            return (self.fmu.getReal if two else self.fmu.getFloat64)(vr)[0]
+        if v.type in ("Integer", "Int32", "Enumeration"):
+            return (self.fmu.getInteger if two else self.fmu.getInt32)(vr)[0]
+        if v.type == "Boolean":
+            return bool(self.fmu.getBoolean(vr)[0])
+        raise CosimError(f"component {self.name!r}: cannot read {name!r} of type {v.type}")
+
+    def do_step(self, t: float, h: float) -> None:
+        self._call("doStep", t, self.fmu.doStep, t, h)
+
+    def close(self) -> None:
+        if self.fatal:
+            shutil.rmtree(self.unzip, ignore_errors=True)
+            return
+        try:
+            self.fmu.terminate()
+        except Exception:  # noqa: BLE001 - a failed instance may refuse; free it anyway
+            pass
+        try:
+            self.fmu.freeInstance()
+        finally:
+            shutil.rmtree(self.unzip, ignore_errors=True)
+
+
+def _grid(components: Sequence[Component], t_end: float) -> tuple[float, dict[str, int], int]:
+    if not components:
+        raise ValueError("a system needs at least one component")
+    for c in components:
+        if not (c.step > 0 and math.isfinite(c.step)):
+            raise ValueError(f"component {c.name!r}: step {c.step!r} s must be positive")
+    h = min(c.step for c in components)
+    ratios = {}
+    for c in components:
+        r = c.step / h
+        if abs(r - round(r)) > 1e-9 * r:
+            raise ValueError(f"component {c.name!r}: step {c.step:g} s is not a multiple of the "
+                             f"grid step {h:g} s")
+        ratios[c.name] = round(r)
+    n = t_end / h
+    if abs(n - round(n)) > 1e-9 * max(n, 1):
+        raise ValueError(f"stop time {t_end:g} s is not a multiple of the grid step {h:g} s")
+    return h, ratios, round(n)
+
+
+class Master:
+    """Connected FMUs, stepped on a common grid (see module doc)."""
+
+    def __init__(self, components: Sequence[Component], connections: Sequence[Connection],
+                 coupling: str = "gauss-seidel", initial: str = "fmu"):
+        if coupling not in COUPLINGS:
+            raise ValueError(f"coupling {coupling!r} must be one of {COUPLINGS}")
+        if initial not in ("fmu", "zero"):
+            raise ValueError(f"initial {initial!r} must be 'fmu' or 'zero'")
+        names = [c.name for c in components]
+        if len(set(names)) != len(names):
+            raise ValueError(f"component names must be unique, got {names}")
+        self.components = list(components)
+        self.connections = list(connections)
+        self.coupling, self.initial = coupling, initial
+        for con in self.connections:
+            for ref in (con.src, con.dst):
+                if _split(ref)[0] not in names:
+                    raise ValueError(f"connection {con.src} -> {con.dst}: unknown component "
+                                     f"in {ref!r}; components are {names}")
+        dsts = [c.dst for c in self.connections]
+        if len(set(dsts)) != len(dsts):
+            raise ValueError("an input may be fed by one connection only")
+
+    def run(self, t_end: float, inputs: Mapping[str, Callable[[float], float]] | None = None,
+            record: Sequence[str] = (), progress: bool | None = None) -> np.ndarray:
+        """Simulate from 0 to ``t_end``; returns a structured array ('time', *record)."""
+        inputs = dict(inputs or {})
+        h, ratios, n = _grid(self.components, t_end)
+        for ref in list(inputs) + list(record):
+            _split(ref)
+        rows = np.zeros(n + 1, dtype=[("time", "f8")] + [(r, "f8") for r in record])
+        slaves: dict[str, Slave] = {}
+        k = 0
+        try:
+            for c in self.components:
+                slaves[c.name] = Slave(c, 0.0, t_end)
+            for ref in list(inputs) + list(record):
+                comp, var = _split(ref)
+                slaves[comp].variable(var)
+            values = {con.src: (0.0 if self.initial == "zero" else
+                                slaves[_split(con.src)[0]].get(_split(con.src)[1]))
+                      for con in self.connections}
+            self._record(rows, 0, 0.0, slaves, record)
+            bar = _progress(n, progress, t_end)
+            for k in range(n):
+                t = k * h
+                self._macro(t, k, ratios, slaves, values, inputs)
+                self._record(rows, k + 1, (k + 1) * h, slaves, record)
+                if bar is not None:
+                    bar.update(1)
+            if bar is not None:
+                bar.close()
+        except CosimError as exc:
+            exc.partial = rows[:k + 1]
+            raise
+        finally:
+            for s in slaves.values():
+                s.close()
+        return rows
+
+    def _macro(self, t, k, ratios, slaves, values, inputs):
+        due = [c for c in self.components if k % ratios[c.name] == 0]
+        snapshot = dict(values) if self.coupling == "jacobi" else values
+        for c in due:
+            s = slaves[c.name]
+            for con in self.connections:
+                comp, var = _split(con.dst)
+                if comp == c.name:
+                    s.set(var, snapshot[con.src])
+            for ref, fun in inputs.items():
+                comp, var = _split(ref)
+                if comp == c.name:
+                    s.set(var, fun(t))
+            s.do_step(t, c.step)
+            for con in self.connections:
+                comp, var = _split(con.src)
+                if comp == c.name:
+                    values[con.src] = s.get(var)
+
+    @staticmethod
+    def _record(rows, i, t, slaves, record):
+        rows["time"][i] = t
+        for ref in record:
+            comp, var = _split(ref)
+            rows[ref][i] = slaves[comp].get(var)
+
+
+def _progress(n: int, progress: bool | None, t_end: float):
+    if progress is None:
+        progress = t_end >= 5.0
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=n, desc="co-simulation", unit="step", mininterval=0.5)
