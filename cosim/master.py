@@ -16,9 +16,12 @@ Coupling order, a physical assumption about the real controller's timing:
   stepped; a component's output reaches the others one of its steps later (a controller
   whose output is applied at the next sample).
 
-External inputs are functions of time, evaluated at ``t_k`` for the step starting there.
-Values on connections start from the FMUs' outputs after initialisation (``initial="fmu"``)
-or from zero (``initial="zero"``, the convention of fmpy's SSP simulation).
+External inputs (the scenario's trajectories) are functions of time, named as the outputs of
+a pseudo-component ``inputs`` (a connection ``inputs.r -> ctrl.r``). They obey the coupling
+rule like any component: in Gauss-Seidel they are evaluated at ``t_k`` before the components
+step; in Jacobi a component sees the value of ``t_k - h`` (as in fmpy's SSP simulation).
+Values on connections start from the FMUs' outputs after initialisation and the inputs at 0
+(``initial="fmu"``) or from zero (``initial="zero"``, the convention of fmpy's SSP simulation).
 
 Every grid point records the chosen variables (after the step, at ``t_k + h``) into a numpy
 structured array. A failing FMI call raises :class:`CosimError` naming the component, the
@@ -36,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 COUPLINGS = ("gauss-seidel", "jacobi")
+INPUTS = "inputs"  # the pseudo-component whose outputs are the external input signals
 
 
 class CosimError(RuntimeError):
@@ -212,14 +216,14 @@ class Master:
         if initial not in ("fmu", "zero"):
             raise ValueError(f"initial {initial!r} must be 'fmu' or 'zero'")
         names = [c.name for c in components]
-        if len(set(names)) != len(names):
-            raise ValueError(f"component names must be unique, got {names}")
+        if len(set(names)) != len(names) or INPUTS in names:
+            raise ValueError(f"component names must be unique and not {INPUTS!r}, got {names}")
         self.components = list(components)
         self.connections = list(connections)
         self.coupling, self.initial = coupling, initial
         for con in self.connections:
-            for ref in (con.src, con.dst):
-                if _split(ref)[0] not in names:
+            for ref, allowed in ((con.src, names + [INPUTS]), (con.dst, names)):
+                if _split(ref)[0] not in allowed:
                     raise ValueError(f"connection {con.src} -> {con.dst}: unknown component "
                                      f"in {ref!r}; components are {names}")
         dsts = [c.dst for c in self.connections]
@@ -228,10 +232,19 @@ class Master:
 
     def run(self, t_end: float, inputs: Mapping[str, Callable[[float], float]] | None = None,
             record: Sequence[str] = (), progress: bool | None = None) -> np.ndarray:
-        """Simulate from 0 to ``t_end``; returns a structured array ('time', *record)."""
+        """Simulate from 0 to ``t_end``; returns a structured array ('time', *record).
+
+        ``inputs`` maps signal names (``r`` for a connection from ``inputs.r``) to functions
+        of time [s].
+        """
         inputs = dict(inputs or {})
         h, ratios, n = _grid(self.components, t_end)
-        for ref in list(inputs) + list(record):
+        for con in self.connections:
+            comp, var = _split(con.src)
+            if comp == INPUTS and var not in inputs:
+                raise ValueError(f"connection {con.src} -> {con.dst}: no input function {var!r}"
+                                 f" given; inputs are {sorted(inputs)}")
+        for ref in record:
             _split(ref)
         rows = np.zeros(n + 1, dtype=[("time", "f8")] + [(r, "f8") for r in record])
         slaves: dict[str, Slave] = {}
@@ -239,11 +252,10 @@ class Master:
         try:
             for c in self.components:
                 slaves[c.name] = Slave(c, 0.0, t_end)
-            for ref in list(inputs) + list(record):
+            for ref in list(record) + [c.dst for c in self.connections]:
                 comp, var = _split(ref)
                 slaves[comp].variable(var)
-            values = {con.src: (0.0 if self.initial == "zero" else
-                                slaves[_split(con.src)[0]].get(_split(con.src)[1]))
+            values = {con.src: self._initial_value(con.src, slaves, inputs)
                       for con in self.connections}
             self._record(rows, 0, 0.0, slaves, record)
             bar = _progress(n, progress, t_end)
@@ -263,19 +275,25 @@ class Master:
                 s.close()
         return rows
 
+    def _initial_value(self, src, slaves, inputs):
+        if self.initial == "zero":
+            return 0.0
+        comp, var = _split(src)
+        return float(inputs[var](0.0)) if comp == INPUTS else slaves[comp].get(var)
+
     def _macro(self, t, k, ratios, slaves, values, inputs):
         due = [c for c in self.components if k % ratios[c.name] == 0]
         snapshot = dict(values) if self.coupling == "jacobi" else values
+        for con in self.connections:
+            comp, var = _split(con.src)
+            if comp == INPUTS:
+                values[con.src] = float(inputs[var](t))
         for c in due:
             s = slaves[c.name]
             for con in self.connections:
                 comp, var = _split(con.dst)
                 if comp == c.name:
                     s.set(var, snapshot[con.src])
-            for ref, fun in inputs.items():
-                comp, var = _split(ref)
-                if comp == c.name:
-                    s.set(var, fun(t))
             s.do_step(t, c.step)
             for con in self.connections:
                 comp, var = _split(con.src)

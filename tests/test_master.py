@@ -34,10 +34,10 @@ def reference(r, n, coupling):
             if k % M == 0:
                 u_held = K * (r(t) - y)
             u = u_held
-        else:
+        else:  # everything, the input signal too, is seen one grid step late
             u = u_held
             if k % M == 0:
-                u_held = K * (r(t) - y)
+                u_held = K * (r(max(t - H_PLANT, 0.0)) - y)
         y = a * y + (1 - a) * u
         out.append(y)
     return np.array(out)
@@ -46,22 +46,23 @@ def reference(r, n, coupling):
 def system(fmus, coupling, **kw):
     comps = [Component("ctrl", fmus["sampler"], M * H_PLANT, {"K": K}),
              Component("plant", fmus["lag"], H_PLANT, {"T": T, "y0": Y0, **kw})]
-    cons = [Connection("plant.y", "ctrl.y"), Connection("ctrl.u", "plant.u")]
+    cons = [Connection("inputs.r", "ctrl.r"), Connection("plant.y", "ctrl.y"),
+            Connection("ctrl.u", "plant.u")]
     return Master(comps, cons, coupling=coupling)
 
 
 @pytest.mark.parametrize("coupling", ["gauss-seidel", "jacobi"])
 def test_multirate_loop_matches_the_exact_discrete_solution(test_fmus, coupling):
     r = lambda t: 1.0 if t >= 0.04 else 0.0  # noqa: E731
-    res = system(test_fmus, coupling).run(0.4, inputs={"ctrl.r": r}, record=["plant.y", "ctrl.u"])
+    res = system(test_fmus, coupling).run(0.4, inputs={"r": r}, record=["plant.y", "ctrl.u"])
     assert res["time"][-1] == pytest.approx(0.4)
     assert np.abs(res["plant.y"] - reference(r, 80, coupling)).max() < 1e-12
 
 
 def test_jacobi_is_one_sample_behind_gauss_seidel(test_fmus):
     r = lambda t: 1.0  # noqa: E731
-    gs = system(test_fmus, "gauss-seidel").run(0.2, {"ctrl.r": r}, ["ctrl.u", "plant.u"])
-    ja = system(test_fmus, "jacobi").run(0.2, {"ctrl.r": r}, ["ctrl.u", "plant.u"])
+    gs = system(test_fmus, "gauss-seidel").run(0.2, {"r": r}, ["ctrl.u", "plant.u"])
+    ja = system(test_fmus, "jacobi").run(0.2, {"r": r}, ["ctrl.u", "plant.u"])
     # the plant's first sample period sees the controller's output in GS, its start value in J
     assert gs["plant.u"][1] == pytest.approx(K * (1 - Y0)) and ja["plant.u"][1] == 0.0
     assert ja["plant.u"][M + 1] == pytest.approx(K * (1 - Y0))
@@ -70,7 +71,7 @@ def test_jacobi_is_one_sample_behind_gauss_seidel(test_fmus):
 def test_a_failing_component_keeps_what_was_recorded(test_fmus):
     master = system(test_fmus, "gauss-seidel", fail_above=0.6)
     with pytest.raises(CosimError, match=r"component 'plant' at t = 0\.\d+ s: doStep failed") as e:
-        master.run(1.0, {"ctrl.r": lambda t: 1.0}, ["plant.y"])
+        master.run(1.0, {"r": lambda t: 1.0}, ["plant.y"])
     part = e.value.partial
     assert 1 < len(part) < 200 and part["plant.y"].max() <= 0.6
     assert part["time"][-1] == pytest.approx(len(part) * H_PLANT - H_PLANT)
@@ -85,6 +86,8 @@ def test_bad_systems_are_refused_before_running(test_fmus, tmp_path):
     with pytest.raises(ValueError, match="unknown component in 'ghost.y'"):
         Master([Component("a", test_fmus["lag"], 0.01)], [Connection("ghost.y", "a.u")])
     with pytest.raises(CosimError, match="component 'plant' has no variable 'nope'"):
-        system(test_fmus, "jacobi").run(0.02, record=["plant.nope"])
+        system(test_fmus, "jacobi").run(0.02, {"r": lambda t: 0.0}, record=["plant.nope"])
+    with pytest.raises(ValueError, match="inputs.r -> ctrl.r: no input function 'r' given"):
+        system(test_fmus, "jacobi").run(0.02)
     with pytest.raises(ValueError, match="coupling 'magic' must be one of"):
         Master([], [], coupling="magic")
