@@ -105,6 +105,10 @@ def model_description_fmi2(p: Params, token: str) -> str:
     return "\n".join(out)
 
 
+def _fmi3_type_name(unit: str) -> str:
+    return "Float64_" + unit.replace("/", "_per_")
+
+
 _FMI3_TYPE = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 
 
@@ -121,7 +125,11 @@ def model_description_fmi3(p: Params, token: str) -> str:
                canBeInstantiatedOnlyOncePerProcess="false", hasEventMode="false",
                providesIntermediateUpdate="false", maxOutputDerivativeOrder=0) + "/>"]
     out += _units_xml()
-    out += ["  <LogCategories>",
+    # Units through declared types: fmi-sim's FMI 3 parser refuses `unit` on a variable.
+    out += ["  <TypeDefinitions>"]
+    out += [f"    <Float64Type{_attrs(name=_fmi3_type_name(u), unit=u)}/>" for u in _UNITS]
+    out += ["  </TypeDefinitions>",
+            "  <LogCategories>",
             '    <Category name="logEvents" description="informational messages"/>',
             '    <Category name="logStatusWarning" description="bad input, targets held"/>',
             '    <Category name="logStatusError" description="refused calls and values"/>',
@@ -130,10 +138,10 @@ def model_description_fmi3(p: Params, token: str) -> str:
                                             stepSize=repr(p.controller.sample_period)) + "/>",
             "  <ModelVariables>"]
     for v in VARIABLES:
-        unit = v.unit if v.type == "Real" else None
+        declared = _fmi3_type_name(v.unit) if v.type == "Real" and v.unit else None
         out.append(f"    <{_FMI3_TYPE[v.type]}" + _attrs(
             name=v.name, valueReference=v.vr, description=v.description, causality=v.causality,
-            variability=v.variability, initial=_initial(v), unit=unit,
+            variability=v.variability, initial=_initial(v), declaredType=declared,
             start=_start(v, p)) + "/>")
     outputs = [v for v in VARIABLES if v.causality == "output"]
     out += ["  </ModelVariables>", "  <ModelStructure>"]
