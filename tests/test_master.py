@@ -1,26 +1,11 @@
 """The co-simulation master against the exact discrete solution of a sampled loop."""
 
 import math
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from cosim.master import Component, Connection, CosimError, Master
-
-SOURCES = Path(__file__).parent / "fmu_sources"
-
-
-@pytest.fixture(scope="session")
-def test_fmus(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fmus")
-    for src in ("Lag.py", "Sampler.py"):
-        subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(SOURCES / src),
-                        "-d", str(out)], check=True, capture_output=True)
-    return {"lag": out / "Lag.fmu", "sampler": out / "Sampler.fmu"}
-
 
 K, T, Y0, H_PLANT, M = 2.0, 0.05, 0.3, 0.005, 4  # controller period 20 ms = 4 plant steps
 
