@@ -135,6 +135,15 @@ MStatus cs_set_boolean(Instance *inst, unsigned vr, int value) {
     return model_set_boolean(&inst->m, vr, value, inst->state == S_STEP_MODE, &inst->logger);
 }
 
+MStatus cs_no_such_variable(Instance *inst, unsigned vr, const char *type) {
+    if (vr < N_VARIABLES)
+        cs_log(inst, M_ERROR, "variable %s (value reference %u) is not of type %s",
+               model_variable_name(vr), vr, type);
+    else
+        cs_log(inst, M_ERROR, "Unexpected value reference: %u", vr);
+    return M_ERROR;
+}
+
 InstanceState *cs_get_state(Instance *inst, InstanceState *reuse) {
     InstanceState *s = reuse ? reuse : (InstanceState *)malloc(sizeof *s);
     if (!s) {

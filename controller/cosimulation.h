@@ -64,6 +64,9 @@ MStatus cs_set_integer(Instance *inst, unsigned vr, int value);
 MStatus cs_get_boolean(Instance *inst, unsigned vr, int *value);
 MStatus cs_set_boolean(Instance *inst, unsigned vr, int value);
 
+/* The error for a type this FMU has no variable of (String, Binary, Clock, Float32...). */
+MStatus cs_no_such_variable(Instance *inst, unsigned vr, const char *type);
+
 InstanceState *cs_get_state(Instance *inst, InstanceState *reuse);
 void cs_set_state(Instance *inst, const InstanceState *s);
 

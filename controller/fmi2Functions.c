@@ -156,9 +156,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                          fmi2String value[]) {
     BEGIN(GetString, M_GET)
     CHECK_ARRAYS(GetString, vr, value, nvr)
-    if (nvr > 0) cs_log(inst, M_ERROR, "Unexpected value reference: %u (no String "
-                        "variables)", vr[0]);
-    return nvr > 0 ? fmi2Error : (fmi2Status)status;
+    return nvr > 0 ? (fmi2Status)cs_no_such_variable(inst, vr[0], "String") : fmi2OK;
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -195,9 +193,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                          const fmi2String value[]) {
     BEGIN(SetString, M_SET)
     CHECK_ARRAYS(SetString, vr, value, nvr)
-    if (nvr > 0) cs_log(inst, M_ERROR, "Unexpected value reference: %u (no String "
-                        "variables)", vr[0]);
-    return nvr > 0 ? fmi2Error : (fmi2Status)status;
+    return nvr > 0 ? (fmi2Status)cs_no_such_variable(inst, vr[0], "String") : fmi2OK;
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {

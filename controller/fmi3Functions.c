@@ -54,13 +54,7 @@ static fmi3Status unsupported(Instance *inst, const char *function) {
 
 static fmi3Status no_such_variable(Instance *inst, const fmi3ValueReference vr[], size_t nvr,
                                    const char *type) {
-    if (nvr == 0) return fmi3OK;
-    if (vr[0] < N_VARIABLES)
-        cs_log(inst, M_ERROR, "variable %s (value reference %u) is not of type %s",
-               model_variable_name(vr[0]), vr[0], type);
-    else
-        cs_log(inst, M_ERROR, "Unexpected value reference: %u", vr[0]);
-    return fmi3Error;
+    return nvr == 0 ? fmi3OK : (fmi3Status)cs_no_such_variable(inst, vr[0], type);
 }
 
 const char *fmi3GetVersion(void) { return fmi3Version; }

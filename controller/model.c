@@ -25,6 +25,8 @@
 #define MSG_LEN 512
 
 static const char *const NAMES[] = VARIABLE_NAMES;
+static const char *const JOINTS[N_JOINTS] = {"theta_11", "theta_12", "theta_21", "theta_22",
+                                             "theta_31", "theta_32", "phi_1", "phi_2", "phi_3"};
 static const double SIDE[2] = {-1.0, 1.0};           /* motor j at u = SIDE[j] d */
 static const int SIDES[N_LEGS][2] = {{0, 1}, {0, 2}, {1, 2}};  /* f_i1, f_i2, f_i3 */
 
@@ -185,7 +187,7 @@ static int joints_from_points(const ModelData *m, const Frames *fr, double p[N_L
     for (i = 0; i < N_JOINTS; i++) {
         if (!(q[i] >= lo[i] && q[i] <= hi[i])) {
             snprintf(why, n, "joint %s = %.3f deg is outside its range [%g, %g] deg",
-                     NAMES[vr_theta_11_target + i], q[i] * 180.0 / PI, lo[i] * 180.0 / PI,
+                     JOINTS[i], q[i] * 180.0 / PI, lo[i] * 180.0 / PI,
                      hi[i] * 180.0 / PI);
             return ST_HELD_JOINT_LIMIT;
         }
@@ -266,7 +268,7 @@ MStatus model_sample(ModelData *m, const Logger *log) {
     }
     memcpy(m->q, q, sizeof q);
     memcpy(m->dpi, d, sizeof d);
-    for (i = 0; i < N_LEGS; i++) m->z[i] = (m->feedback && m->integral) ? (bounded ? m->z[i] : zc[i]) : 0.0;
+    if (!bounded) memcpy(m->z, zc, sizeof zc);  /* zc = 0 unless feedback and integral */
     m->status = bounded ? ST_BOUNDED : ST_OK;
     return M_OK;
 }
