@@ -1,0 +1,178 @@
+"""The sampled internal-force loop: the correction law around the plant's internal stiffness.
+
+A linear model of what the paper's Fig 12 shows, in internal coordinates (3 channels):
+
+* the plant: ``f = f_0 - K_e y``; f the internal forces [N], f_0 the standing internal force
+  the actuator errors cause, y [m] the internal displacement the servos have realised, and
+  K_e (3, 3) [N/m] the effective internal stiffness (servo stiffness through the legs in
+  series with the slit flexures; for a side stiffness k_s on an equilateral plate
+  K_e = k_s N N^T, eigenvalues 3 k_s, 1.5 k_s, 1.5 k_s);
+* the servos: each channel's realised displacement follows its command u through the same
+  linear servo dynamics (a first-order lag tau or a second-order (omega, zeta) response),
+  held over each sample period T (zero-order hold);
+* the controller, every T: ``u_n = K^-1 f_n + z_n`` (eq 23, recomputed from the newest
+  reading and applied to the fresh nominal targets: proportional), with our integral
+  extension ``z_{n+1} = z_n + g_i K^-1 f_n`` (g_i = T / T_i; off when g_i = 0), and
+  ``delay`` samples between reading and acting (0: Gauss-Seidel, 1: Jacobi).
+
+The closed loop is a linear map of the state; its spectral radius decides stability and its
+step response, classified by :func:`classify`, whether it oscillates. With the proportional
+law the standing force only shrinks to ``(I + K_e K^-1)^-1 f_0``; the integral term removes it.
+
+Fig 12 (k = 5 and 10 N/mm oscillatory, 15 N/mm not, all bounded) pins the plant down to a
+narrow ridge: with a one-sample delay and a first-order servo lag it needs
+k_s [N/mm] ~ 100 tau [s] (e.g. k_s = 3.5 N/mm with tau = 34-36 ms); without the delay only
+isolated points with tau ~ 10-16 ms remain (scan in tests/test_loop.py).
+
+>>> import numpy as np
+>>> ke = 3.5e3 * np.array([[2, .5, .5], [.5, 2, .5], [.5, .5, 2]])  # k_s = 3.5 N/mm
+>>> [classify_loop(ke, k, 0.02, tau=0.035, delay=1) for k in (5e3, 10e3, 15e3)]
+['oscillatory', 'oscillatory', 'non-oscillatory']
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+CLASSES = ("unstable", "oscillatory", "overshooting", "non-oscillatory")
+
+
+def servo_discrete(period: float, tau: float | None = None, omega: float | None = None,
+                   zeta: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) of one channel's servo sampled with zero-order hold over ``period`` [s].
+
+    First order ``tau y' = u - y`` [s], or second order
+    ``y'' + 2 zeta omega y' + omega^2 y = omega^2 u`` [rad/s]; neither: an ideal servo.
+    """
+    if tau is not None:
+        if not tau > 0:
+            raise ValueError(f"servo lag tau must be positive [s], got {tau}")
+        a = np.array([[-1.0 / tau]])
+        b = np.array([[1.0 / tau]])
+        c = np.array([[1.0]])
+    elif omega is not None:
+        if not (omega > 0 and zeta is not None and zeta >= 0):
+            raise ValueError(f"second-order servo needs omega > 0 and zeta >= 0, got "
+                             f"omega={omega}, zeta={zeta}")
+        a = np.array([[0.0, 1.0], [-omega ** 2, -2 * zeta * omega]])
+        b = np.array([[0.0], [omega ** 2]])
+        c = np.array([[1.0, 0.0]])
+    else:  # ideal: reaches the command within the sample
+        return np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1))
+    n = a.shape[0]
+    m = expm(np.block([[a, b], [np.zeros((1, n + 1))]]) * period)
+    return m[:n, :n], m[:n, n:], c
+
+
+@dataclass(frozen=True)
+class Loop:
+    """x_{n+1} = Phi x_n + Gam f_0, f_n = F x_n + f_0 (3 channels)."""
+
+    phi: np.ndarray
+    gam: np.ndarray
+    f_out: np.ndarray
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(max(abs(np.linalg.eigvals(self.phi))))
+
+    def response(self, f0: np.ndarray, n: int, x0: np.ndarray | None = None) -> np.ndarray:
+        """Internal forces f_0..f_{n-1} (n, 3) from rest (or ``x0``) under standing f_0."""
+        x = np.zeros(self.phi.shape[0]) if x0 is None else x0
+        out = np.empty((n, 3))
+        for i in range(n):
+            out[i] = self.f_out @ x + f0
+            x = self.phi @ x + self.gam @ f0
+        return out
+
+
+def closed_loop(k_e: np.ndarray, k_internal, period: float, tau: float | None = None,
+                omega: float | None = None, zeta: float | None = None,
+                integral_gain: float = 0.0, delay: int = 0) -> Loop:
+    """The sampled loop of the module doc; ``k_internal`` [N/m], scalar or (3,)."""
+    k_e = np.asarray(k_e, dtype=float)
+    kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_internal, dtype=float), (3,)))
+    if not np.all(np.isfinite(kinv)) or np.any(np.diag(kinv) <= 0):
+        raise ValueError(f"internal stiffness must be positive [N/m], got {k_internal}")
+    if delay not in (0, 1):
+        raise ValueError(f"delay must be 0 or 1 samples, got {delay}")
+    a1, b1, c1 = servo_discrete(period, tau, omega, zeta)
+    i3 = np.eye(3)
+    a, b, c = np.kron(i3, a1), np.kron(i3, b1), np.kron(i3, c1)
+    ns = a.shape[0]
+    # state: servo (ns), integrator z (ni = 3 if used), command of the previous sample (nd)
+    ni, nd = (3 if integral_gain else 0), 3 * delay
+    n = ns + ni + nd
+    f_out = np.zeros((3, n))
+    f_out[:, :ns] = -k_e @ c  # f = f0 - K_e y
+    phi, gam = np.zeros((n, n)), np.zeros((n, 3))
+    # command computed now: u = K^-1 f + z = K^-1 (F x + f0) + z
+    u_x = kinv @ f_out
+    u_x[:, ns:ns + ni] += np.eye(3)[:, :ni]
+    u_f = kinv
+    if delay:  # the servo acts on the command of the previous sample
+        phi[:ns, :ns] = a
+        phi[:ns, ns + ni:] = b
+        phi[ns + ni:, :] = u_x
+        gam[ns + ni:, :] = u_f
+    else:
+        phi[:ns, :] = b @ u_x
+        phi[:ns, :ns] += a
+        gam[:ns, :] = b @ u_f
+    if ni:
+        phi[ns:ns + 3, :] += integral_gain * (kinv @ f_out)
+        phi[ns:ns + 3, ns:ns + 3] += i3
+        gam[ns:ns + 3, :] = integral_gain * kinv
+    return Loop(phi, gam, f_out)
+
+
+def proportional_residual(k_e: np.ndarray, k_internal) -> np.ndarray:
+    """(I + K_e K^-1)^-1 (3, 3): standing force left by the proportional law (stable loop)."""
+    kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_internal, dtype=float), (3,)))
+    return np.linalg.inv(np.eye(3) + np.asarray(k_e, dtype=float) @ kinv)
+
+
+def classify(series: np.ndarray, settled: float | None = None, osc_swing: float = 0.05,
+             overshoot_limit: float = 0.10) -> str:
+    """Class of one channel's response after a disturbance (co-simulation issue criteria).
+
+    Deviation from the settled value (default: the last value), relative to the initial
+    deviation: 'oscillatory' if it changes sign at least twice with swings above
+    ``osc_swing``; 'non-oscillatory' if it never swings past the settled value by more
+    than ``overshoot_limit``; 'overshooting' in between; 'unstable' if it grows or is not
+    finite.
+    """
+    s = np.asarray(series, dtype=float)
+    if not np.all(np.isfinite(s)):
+        return "unstable"
+    fin = s[-1] if settled is None else settled
+    dev = s - fin
+    d0 = dev[0]
+    if d0 == 0:
+        raise ValueError("the response has no initial deviation to classify")
+    rel = dev / d0
+    tail = np.abs(rel[-max(len(rel) // 5, 1):])
+    if tail.max() > 1.0 or abs(rel).max() > 1e3:
+        return "unstable"
+    side = np.where(rel > osc_swing, 1, np.where(rel < -osc_swing, -1, 0))
+    side = side[side != 0]
+    changes = int(np.count_nonzero(np.diff(side)))
+    if changes >= 2:
+        return "oscillatory"
+    return "non-oscillatory" if rel.min() >= -overshoot_limit else "overshooting"
+
+
+def classify_loop(k_e, k_internal, period, n: int = 200, **servo) -> str:
+    """Worst class over the three channels of the loop's response to a step of f_0."""
+    loop = closed_loop(k_e, k_internal, period, **servo)
+    if loop.spectral_radius >= 1.0:
+        return "unstable"
+    worst = 3
+    for ch in range(3):
+        f = loop.response(np.eye(3)[ch], n)[:, ch]
+        settled = f[-1] if loop.spectral_radius < 0.999 else None
+        worst = min(worst, CLASSES.index(classify(f, settled)))
+    return CLASSES[worst]
