@@ -87,6 +87,8 @@ MStatus cs_exit_initialization(Instance *inst) {
 MStatus cs_do_step(Instance *inst, double t, double h) {
     const double ts = inst->m.sample_period;
     const double t_end = t + h;
+    /* Relative to the time itself: a master summing steps drifts by ulps of t. */
+    const double eps = TIME_EPS * fmax(fabs(t_end), ts);
     MStatus worst = M_OK;
     if (!(h > 0.0) || !isfinite(h)) {
         cs_log(inst, M_ERROR, "DoStep: communicationStepSize = %g is not allowed; it must be "
@@ -98,7 +100,7 @@ MStatus cs_do_step(Instance *inst, double t, double h) {
                "FMU's time %.17g s", t, inst->time);
         return M_ERROR;
     }
-    while (inst->start_time + inst->next_sample * ts <= t_end + TIME_EPS * ts) {
+    while (inst->start_time + inst->next_sample * ts <= t_end + eps) {
         MStatus s = model_sample(&inst->m, &inst->logger);
         if (s > worst) worst = s;
         inst->next_sample++;

@@ -151,3 +151,24 @@ def ensure_controller_fmus(out_dir: str | Path | None = None,
         stamp.write_text(json.dumps({"hash": digest, "token": token,
                                      "params": str(params_path or DEFAULT_PARAMS)}, indent=1))
     return paths
+
+
+def build_driver(fmi_version: int, out_dir: str | Path, extra_flags: tuple[str, ...] = ("-g",)
+                 ) -> Path:
+    """Compile controller/tests/driver_fmi{2,3}.c with the model and the glue, statically.
+
+    Used by the memory-check test and the benchmark: no shared library, no importer.
+    """
+    out = Path(out_dir)
+    src = out / f"sources_fmi{fmi_version}"
+    srcs = write_sources(src, fmi_version)
+    driver = CONTROLLER / "tests" / f"driver_fmi{fmi_version}.c"
+    exe = out / f"driver_fmi{fmi_version}"
+    flags = [f for f in CFLAGS if f not in ("-fPIC", "-fvisibility=hidden")]
+    cmd = [compiler(), *flags, *extra_flags, f"-I{src}", *map(str, srcs), str(driver), "-o",
+           str(exe), "-lm"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise BuildError(f"C compiler failed ({res.returncode}): {' '.join(cmd)}\n"
+                         f"{res.stdout}{res.stderr}")
+    return exe
