@@ -1,0 +1,289 @@
+"""Parameter studies as data, executed point by point on dask.distributed.
+
+A study file (TOML) names a runner and the points to run::
+
+    name = "loop-map"
+    runner = "loop-model"          # see RUNNERS
+    [fixed]                        # the same for every point
+    period_s = 0.02
+    [grid]                         # cartesian product, in the order written
+    k_internal_n_per_mm = [5.0, 10.0, 15.0]
+    k_side_n_per_mm = [2.0, 3.5, 5.0]
+
+Each point is one task. Its result (parameters, metrics, status, error) is written to
+``<out>/points/<key>.json`` as soon as it arrives, ``key`` a hash of the runner and the
+point's parameters, and its time series to ``<key>.npz``. A rerun skips every point that
+has a result already (resume); a killed study loses at most the points in flight. A point
+whose runner raises is recorded with its error and the study goes on. ``results.csv``
+is assembled from the point files in the study's own order, so it is the same whatever
+the number of workers.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+import traceback
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: runner name -> "module:function" taking a parameter dict, returning (metrics, series)
+RUNNERS = {"loop-model": "cosim.study:run_loop_point"}
+
+_TOP_KEYS = {"name", "runner", "fixed", "grid", "points", "description"}
+
+
+class StudyError(ValueError):
+    """A study file or study call is malformed."""
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    runner: str
+    points: list[dict]
+    source: str = "<dict>"
+    description: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def key(self, point: dict) -> str:
+        blob = json.dumps({"runner": self.runner, "params": point}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def study_from_dict(data: dict, where: str = "<dict>") -> Study:
+    """Validate a parsed study file; errors name the file, the key and what is allowed."""
+    extra = sorted(set(data) - _TOP_KEYS)
+    if extra:
+        raise StudyError(f"{where}: unknown key(s) {extra}; allowed {sorted(_TOP_KEYS)}")
+    for req in ("name", "runner"):
+        if not isinstance(data.get(req), str) or not data[req]:
+            raise StudyError(f"{where}: '{req}' must be a non-empty string, got "
+                             f"{data.get(req)!r}")
+    if data["runner"] not in RUNNERS:
+        raise StudyError(f"{where}: runner {data['runner']!r} is unknown; allowed "
+                         f"{sorted(RUNNERS)}")
+    fixed = data.get("fixed", {})
+    grid = data.get("grid", {})
+    listed = data.get("points", [])
+    if not isinstance(fixed, dict) or not isinstance(grid, dict) or not isinstance(listed, list):
+        raise StudyError(f"{where}: 'fixed' and 'grid' must be tables, 'points' a list of tables")
+    for name, values in grid.items():
+        if not isinstance(values, list) or not values:
+            raise StudyError(f"{where}: grid axis {name!r} must be a non-empty list, got "
+                             f"{values!r}")
+    points = [dict(fixed, **dict(zip(grid, combo, strict=True)))
+              for combo in itertools.product(*grid.values())] if grid else []
+    for i, p in enumerate(listed):
+        if not isinstance(p, dict):
+            raise StudyError(f"{where}: points[{i}] must be a table, got {p!r}")
+        points.append(dict(fixed, **p))
+    if not points:
+        raise StudyError(f"{where}: the study has no points (give 'grid' or 'points')")
+    return Study(data["name"], data["runner"], points, where, data.get("description", ""))
+
+
+def load_study(path: str | Path) -> Study:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise StudyError(f"cannot read study file {path}: {exc.strerror}") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError(f"{path}: not valid TOML: {exc}") from exc
+    return study_from_dict(data, str(path))
+
+
+def _resolve(runner: str) -> Callable:
+    import importlib
+
+    module, _, fun = RUNNERS[runner].partition(":")
+    return getattr(importlib.import_module(module), fun)
+
+
+def execute_point(runner: str, key: str, point: dict) -> dict:
+    """Run one point (on a worker); never raises: a failure comes back as a record."""
+    import time
+
+    t0 = time.perf_counter()
+    try:
+        metrics, series = _resolve(runner)(point)
+        status, error = "ok", ""
+    except Exception as exc:  # noqa: BLE001 - the study records every failure and goes on
+        metrics, series = {}, {}
+        status = "failed"
+        error = f"{type(exc).__name__}: {exc}\n" + traceback.format_exc(limit=3)
+    return {"key": key, "params": point, "status": status, "error": error,
+            "metrics": metrics, "series": series,
+            "wall_s": time.perf_counter() - t0}
+
+
+def _write_point(out: Path, rec: dict) -> None:
+    series = rec.pop("series")
+    if series:
+        np.savez_compressed(out / f"{rec['key']}.npz", **series)
+    tmp = out / f"{rec['key']}.json.tmp"
+    tmp.write_text(json.dumps(rec, indent=1, default=_jsonable))
+    tmp.replace(out / f"{rec['key']}.json")  # atomic: a killed study leaves no half file
+
+
+def _jsonable(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(f"cannot write {type(x).__name__} to JSON")
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    table: Path  # results.csv
+    computed: int  # points run now
+    failed: int  # of those, failed
+    finished: int  # points with a result now, of len(study.points)
+
+
+def run_study(study: Study, out_dir: str | Path, scheduler: str | None = None,
+              n_workers: int | None = None, progress: bool = True,
+              limit: int | None = None) -> StudyRun:
+    """Run the missing points of ``study`` on Dask and write results.csv.
+
+    ``scheduler``: address of an existing Dask scheduler; default a LocalCluster with
+    ``n_workers`` single-threaded worker processes (default: one per core). ``limit``
+    runs at most that many missing points (to split a study, and in tests).
+    """
+    out = Path(out_dir)
+    pts = out / "points"
+    pts.mkdir(parents=True, exist_ok=True)
+    (out / "study.json").write_text(json.dumps(
+        {"name": study.name, "runner": study.runner, "source": study.source,
+         "points": study.points}, indent=1))
+    todo = [(study.key(p), p) for p in study.points if not (pts / f"{study.key(p)}.json").exists()]
+    if limit is not None:
+        todo = todo[:limit]
+    failed = _run_on_dask(study.runner, todo, pts, scheduler, n_workers, progress) if todo else 0
+    table = write_table(study, out)
+    return StudyRun(table, len(todo), failed, len(read_points(study, out)))
+
+
+def _run_on_dask(runner, todo, pts, scheduler, n_workers, progress):
+    import os
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=":0")
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), desc="study", unit="point")
+    failed = 0
+    try:
+        futures = [client.submit(execute_point, runner, key, p, key=f"point-{key}", pure=False)
+                   for key, p in todo]
+        for fut in as_completed(futures):
+            rec = fut.result()
+            failed += rec["status"] != "ok"
+            _write_point(pts, rec)
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(done=bar.n - failed, failed=failed, remaining=bar.total - bar.n)
+    finally:
+        if bar is not None:
+            bar.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return failed
+
+
+def read_points(study: Study, out_dir: str | Path) -> list[dict]:
+    """The finished points' records, in the study's order (missing ones skipped)."""
+    pts = Path(out_dir) / "points"
+    recs = []
+    for p in study.points:
+        f = pts / f"{study.key(p)}.json"
+        if f.exists():
+            recs.append(json.loads(f.read_text()))
+    return recs
+
+
+def write_table(study: Study, out_dir: str | Path) -> Path:
+    """A tidy CSV: one row per finished point, parameter and metric columns."""
+    import csv
+
+    recs = read_points(study, out_dir)
+    pcols = list(dict.fromkeys(k for r in recs for k in r["params"]))
+    mcols = list(dict.fromkeys(k for r in recs for k in r["metrics"]))
+    path = Path(out_dir) / "results.csv"
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["key", *pcols, "status", *mcols, "error"])
+        for r in recs:
+            w.writerow([r["key"], *[_cell(r["params"].get(c)) for c in pcols], r["status"],
+                        *[_cell(r["metrics"].get(c)) for c in mcols],
+                        r["error"].splitlines()[0] if r["error"] else ""])
+    return path
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(v)
+    return str(v)
+
+
+# ---------------------------------------------------------------------------------------
+# Runners
+# ---------------------------------------------------------------------------------------
+
+def run_loop_point(params: dict) -> tuple[dict, dict]:
+    """The linear loop model of :mod:`models.loop` at one point (cheap; the predicted map).
+
+    Parameters: k_internal_n_per_mm, k_side_n_per_mm (side stiffness of the effective
+    internal stiffness k_s N N^T, equilateral plate), servo_tau_s, period_s, delay (0/1),
+    integral_gain (default 0), samples (default 150).
+    """
+    from models.loop import CLASSES, classify, closed_loop
+
+    allowed = {"k_internal_n_per_mm", "k_side_n_per_mm", "servo_tau_s", "period_s", "delay",
+               "integral_gain", "samples"}
+    extra = sorted(set(params) - allowed)
+    if extra:
+        raise StudyError(f"loop-model: unknown parameter(s) {extra}; allowed {sorted(allowed)}")
+    nn = np.array([[2, 0.5, 0.5], [0.5, 2, 0.5], [0.5, 0.5, 2]])
+    k_e = params["k_side_n_per_mm"] * 1e3 * nn
+    loop = closed_loop(k_e, params["k_internal_n_per_mm"] * 1e3, params["period_s"],
+                       tau=params.get("servo_tau_s"), delay=int(params.get("delay", 0)),
+                       integral_gain=params.get("integral_gain", 0.0))
+    n = int(params.get("samples", 150))
+    f = loop.response(np.array([1.0, 0.0, 0.0]), n)
+    rho = loop.spectral_radius
+    cls = "unstable" if rho >= 1 else min(
+        (classify(loop.response(np.eye(3)[c], n)[:, c]) for c in range(3)), key=CLASSES.index)
+    dev = np.abs(f[:, 0] - f[-1, 0])
+    settle = np.nonzero(dev > 0.02 * max(dev[0], 1e-300))[0]
+    metrics = {"spectral_radius": rho, "stability_class": cls,
+               "peak_internal_force": float(np.abs(f).max()),
+               "rms_internal_force": float(np.sqrt(np.mean(f[:, 0] ** 2))),
+               "steady_internal_force": float(f[-1, 0]),
+               "settling_time_s": float((settle[-1] + 1) * params["period_s"])
+               if len(settle) else 0.0}
+    return metrics, {"time": np.arange(n) * params["period_s"], "f_internal": f}
+
+
+def studies_in(folder: str | Path) -> Iterable[Path]:
+    return sorted(Path(folder).glob("*.toml"))

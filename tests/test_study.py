@@ -1,0 +1,54 @@
+"""The study engine on Dask: resume, failures, worker-count independence, bad files."""
+
+import json
+
+import pytest
+
+from cosim.study import StudyError, load_study, read_points, run_study, study_from_dict
+
+BASE = {"name": "t", "runner": "loop-model",
+        "fixed": {"period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 80},
+        "grid": {"k_side_n_per_mm": [2.0, 3.5], "k_internal_n_per_mm": [5.0, 10.0, 15.0]}}
+
+
+def test_study_file_errors_name_the_key():
+    with pytest.raises(StudyError, match=r"unknown key\(s\) \['grdi'\]"):
+        study_from_dict({**BASE, "grdi": {}})
+    with pytest.raises(StudyError, match="runner 'magic' is unknown"):
+        study_from_dict({**BASE, "runner": "magic"})
+    with pytest.raises(StudyError, match="grid axis 'k_side_n_per_mm' must be a non-empty list"):
+        study_from_dict({**BASE, "grid": {"k_side_n_per_mm": []}})
+    with pytest.raises(StudyError, match="has no points"):
+        study_from_dict({"name": "t", "runner": "loop-model"})
+    with pytest.raises(StudyError, match="cannot read study file"):
+        load_study("/nonexistent/study.toml")
+
+
+def test_grid_order_and_keys():
+    s = study_from_dict(BASE)
+    assert len(s.points) == 6 and s.points[1]["k_internal_n_per_mm"] == 10.0
+    assert len({s.key(p) for p in s.points}) == 6
+
+
+def test_resume_runs_only_missing_points_and_failures_are_recorded(tmp_path):
+    data = {**BASE, "points": [{"k_side_n_per_mm": 3.0, "k_internal_n_per_mm": -1.0}]}
+    s = study_from_dict(data)
+    first = run_study(s, tmp_path, n_workers=1, progress=False, limit=3)
+    assert (first.computed, first.finished) == (3, 3)
+    again = run_study(s, tmp_path, n_workers=1, progress=False)
+    assert (again.computed, again.failed, again.finished) == (4, 1, 7)
+    assert run_study(s, tmp_path, n_workers=1, progress=False).computed == 0
+    recs = read_points(s, tmp_path)
+    bad = [r for r in recs if r["status"] == "failed"]
+    assert len(bad) == 1 and "internal stiffness must be positive" in bad[0]["error"]
+    assert all(r["metrics"]["stability_class"] for r in recs if r["status"] == "ok")
+    assert (tmp_path / "points" / f"{s.key(s.points[0])}.npz").exists()
+    assert json.loads((tmp_path / "study.json").read_text())["name"] == "t"
+
+
+def test_same_table_on_one_and_two_workers(tmp_path):
+    s = study_from_dict(BASE)
+    one = run_study(s, tmp_path / "one", n_workers=1, progress=False)
+    two = run_study(s, tmp_path / "two", n_workers=2, progress=False)
+    assert one.table.read_text() == two.table.read_text()
+    assert "oscillatory" in one.table.read_text()
