@@ -1,5 +1,7 @@
 """``python -m fmus build [--out DIR] [--force]``: build the controller FMUs (and the plant's).
 
+``python -m fmus reference`` rewrites the controller's reference result from models.control.
+
 The plant FMU is built too when ``fmus/plant/build.py`` provides ``build(out_dir) -> Path``.
 """
 
@@ -27,7 +29,14 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--params", type=Path, default=None, help="parameter file (prototype)")
     b.add_argument("--force", action="store_true", help="rebuild even when up to date")
     b.add_argument("--no-plant", action="store_true", help="skip the plant FMU")
+    sub.add_parser("reference", help="rewrite controller/Controller_in.csv and _ref.csv "
+                                     "from the Python reference (after a deliberate change)")
     args = parser.parse_args(argv)
+
+    if args.command == "reference":
+        from .controller.reference import write_reference
+        for path in write_reference():
+            print(path)
 
     if args.command == "build":
         from .build import DEFAULT_OUT, BuildError, ensure_controller_fmus

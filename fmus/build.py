@@ -55,7 +55,8 @@ def _inputs() -> list[Path]:
     files = [CONTROLLER / f for f in (*describe.C_SOURCES, *describe.GLUE.values(),
                                       *MODEL_HEADERS)]
     files += [CONTROLLER / "fmi" / h for h in FMI_HEADERS]
-    files += sorted((ROOT / "fmus" / "controller").glob("*.py")) + [Path(__file__)]
+    gen = ROOT / "fmus" / "controller"
+    files += [gen / "variables.py", gen / "describe.py", Path(__file__)]
     return files
 
 

@@ -215,3 +215,31 @@ def test_python_m_fmus_build(tmp_path):
     paths = [Path(line) for line in res.stdout.split()]
     assert [p.name for p in paths] == ["Controller_fmi2.fmu", "Controller_fmi3.fmu"]
     assert all(p.exists() for p in paths)
+
+
+def test_build_command_calls_the_plant_build_when_present(tmp_path, monkeypatch, capsys):
+    import importlib.machinery
+    import types
+
+    from fmus.__main__ import main
+
+    calls = []
+    plant_pkg = types.ModuleType("fmus.plant")
+    plant_pkg.__path__ = []
+    plant_pkg.__spec__ = importlib.machinery.ModuleSpec("fmus.plant", None, is_package=True)
+    plant_build = types.ModuleType("fmus.plant.build")
+    plant_build.__spec__ = importlib.machinery.ModuleSpec("fmus.plant.build", None)
+
+    def build(out_dir):
+        calls.append(Path(out_dir))
+        return Path(out_dir) / "Plant.fmu"
+
+    plant_build.build = build
+    monkeypatch.setitem(sys.modules, "fmus.plant", plant_pkg)
+    monkeypatch.setitem(sys.modules, "fmus.plant.build", plant_build)
+    assert main(["build", "--out", str(tmp_path)]) == 0
+    assert calls == [tmp_path]
+    assert capsys.readouterr().out.split()[-1] == str(tmp_path / "Plant.fmu")
+    calls.clear()
+    assert main(["build", "--out", str(tmp_path), "--no-plant"]) == 0
+    assert calls == []

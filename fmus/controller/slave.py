@@ -25,6 +25,14 @@ from fmpy.fmi1 import FMICallException
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 
 
+class FMUCallError(RuntimeError):
+    """An FMI call returned an error status; names the call, the status and the FMU's log."""
+
+    def __init__(self, function: str, status: int, log: str):
+        super().__init__(f"{function} returned status {status}: {log or 'no log message'}")
+        self.function, self.status, self.log = function, status, log
+
+
 class ControllerSlave:
     """One instance of a controller FMU (FMI 2 or 3), stepped by hand."""
 
@@ -69,6 +77,9 @@ class ControllerSlave:
 
     def _log3(self, env, status, category, message):
         self.messages.append((status, _s(category), _s(message)))
+
+    def _last_log(self) -> str:
+        return self.messages[-1][2] if self.messages else ""
 
     def take_messages(self) -> list[tuple[int, str, str]]:
         out, self.messages = self.messages, []
@@ -121,17 +132,17 @@ class ControllerSlave:
         return st, out[0]
 
     def get(self, *names) -> list:
-        """Values by name; raises RuntimeError naming the variable on an error status."""
+        """Values by name; raises FMUCallError naming the variable on an error status."""
         vals = []
         for n in names:
             st, v = self.get_vr(self.vr[n], self.type[n])
             if st >= ERROR:
-                raise RuntimeError(f"getting {n} failed with status {st}: {self.messages[-1:]}")
+                raise FMUCallError(f"get {n}", st, self._last_log())
             vals.append(v)
         return vals
 
     def get_reals(self, names) -> list[float]:
-        """Several Real/Float64 values in one FMI call; RuntimeError on an error status."""
+        """Several Real/Float64 values in one FMI call; FMUCallError on an error status."""
         vrs = self._array(ctypes.c_uint, [self.vr[n] for n in names])
         out = (ctypes.c_double * len(names))()
         if self.version == 2:
@@ -139,7 +150,7 @@ class ControllerSlave:
         else:
             st = self.call("GetFloat64", vrs, len(names), out, len(names))
         if st >= ERROR:
-            raise RuntimeError(f"getting {names} failed with status {st}: {self.messages[-1:]}")
+            raise FMUCallError(f"get {list(names)}", st, self._last_log())
         return list(out)
 
     # -- life cycle ----------------------------------------------------------------------------
