@@ -4,6 +4,7 @@ FMU state, the source FMU and the on-demand build."""
 from __future__ import annotations
 
 import re
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -100,6 +101,27 @@ def test_source_fmu_compiles_from_its_sources(fmus, version, tmp_path):
            str(src / "cosimulation.c"), str(src / glue), "-o", str(tmp_path / "x.so"), "-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake is not installed")
+@pytest.mark.parametrize("version", VERSIONS)
+def test_source_fmu_builds_with_fmpy_and_matches(fmus, version, tmp_path):
+    """fmpy's own CMake build from sources/ (what another platform would do)."""
+    from fmpy.build import build_platform_binary
+    from fmpy.util import read_csv
+
+    from fmus.controller.reference import INPUT_CSV, REF_CSV, STOP_TIME
+
+    with zipfile.ZipFile(fmus[version]) as z:
+        z.extractall(tmp_path / "fmu")
+    shutil.rmtree(tmp_path / "fmu" / "binaries")
+    (tmp_path / "cmake").mkdir()
+    build_platform_binary(tmp_path / "fmu", build_dir=tmp_path / "cmake")
+    res = simulate_fmu(str(tmp_path / "fmu"), stop_time=STOP_TIME, step_size=TS,
+                       output_interval=TS, input=read_csv(str(INPUT_CSV)))
+    ref = read_csv(str(REF_CSV))
+    for name in JOINT_OUTPUTS:
+        np.testing.assert_allclose(res[name], ref[name], rtol=0, atol=1e-9, err_msg=name)
 
 
 def set_inputs(c, pose, f):
