@@ -5,6 +5,7 @@ import json
 import pytest
 
 from cosim.study import StudyError, load_study, read_points, run_study, study_from_dict
+from cosim.study_plots import class_grid, stability_map
 
 BASE = {"name": "t", "runner": "loop-model",
         "fixed": {"period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 80},
@@ -52,3 +53,11 @@ def test_same_table_on_one_and_two_workers(tmp_path):
     two = run_study(s, tmp_path / "two", n_workers=2, progress=False)
     assert one.table.read_text() == two.table.read_text()
     assert "oscillatory" in one.table.read_text()
+    # the map shows the simulated classes, with the model's predicted boundaries over them
+    xs, ys, grid = class_grid(s, tmp_path / "one", "k_internal_n_per_mm", "k_side_n_per_mm")
+    assert list(xs) == [5.0, 10.0, 15.0] and list(ys) == [2.0, 3.5]
+    assert grid[1, 0] == "oscillatory" and grid[0, 2] == "non-oscillatory"
+    png = stability_map(s, tmp_path / "one", "k_internal_n_per_mm", "k_side_n_per_mm",
+                        predicted=lambda kx, ky: "oscillatory" if ky / kx > 0.3 else
+                        "non-oscillatory")
+    assert png.stat().st_size > 10_000
