@@ -1,0 +1,387 @@
+"""The Exudyn multibody plant: three five-bar legs on swing frames, geared servos, and the
+end-effector plate as a slit-type internal force sensor.
+
+Built by :func:`build_plant` from the two parameter sets (:mod:`models.parameters`,
+:mod:`models.plant_params`), returning ``(SC, mbs, PlantHandles)``. SI units, world frame
+and joint order as in :mod:`models.kinematics`.
+
+Legs. One ``ObjectKinematicTree`` (minimal coordinates, 15 joints) holds the three open
+trees: swing frame (hinged about base edge i) -> proximal link j -> distal link j. Each
+five-bar loop is closed at A_i by a generic joint that constrains only the two in-plane
+translations (the out-of-plane one is identically satisfied by the planar chain: a full
+revolute or spherical closure would be redundant). The tip of distal link 1 carries a
+spherical joint to the corner pad of the plate.
+
+Drives. Every driven joint has a rotor coordinate (reflected rotor inertia), a PD position
+servo on it (spring-damper to the encoder target, torque saturated at the peak torque) and a
+gear between rotor and link: torsional stiffness with a dead zone of +-backlash/2. The
+encoder zero offset c makes the servo hold the rotor at target - c. Non-redundant: the swing
+hinges have no drive at all (passive).
+
+Plate = sensor. Three corner pads (point masses at A_i) joined pairwise by axial
+spring-dampers along the sides: the slit flexures (``slit_stiffness``). The hub (plate centre
+part + payload) is a rigid body hung on the pads by one isotropic point spring per pad, at
+the pad's own point. Why this makes the sensor see internal forces only: a pure external
+load (N f = 0, models.statics) is a rigid-motion field of pad forces; isotropic point springs
+carry exactly such a field with the pads moving rigidly, so the flexures do not deform, for
+any spring values. An internal load deforms the flexures (and, in parallel, the soft mount by
+~3 %; the calibration in :mod:`models.sensor` absorbs it). The hub does not touch the
+flexures, so the payload neither loads nor stiffens them beyond that.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import exudyn.itemInterface as ei
+import numpy as np
+from exudyn.rigidBodyUtilities import RigidBodyInertia
+
+from .geometry import frames, input_points, nominal_pose, rotation
+from .kinematics import elbows, inverse_kinematics
+from .parameters import Params
+from .plant_params import PlantParams
+from .statics import SIDES
+
+GRAVITY = 9.81
+_Z = np.array([0.0, 0.0, 1.0])
+#: leg tree and tree coordinate of each of the 9 joints (theta_11, ..., phi_3)
+KT_LEG = np.array([0, 0, 1, 1, 2, 2, 0, 1, 2])
+KT_INDEX = np.array([1, 3, 1, 3, 1, 3, 0, 0, 0])  # coordinate within the leg's tree
+
+
+@dataclass
+class PlantHandles:
+    """Exudyn handles of one plant and the fixed data read-outs need."""
+
+    redundant: bool
+    pose0: np.ndarray  # (6,) assembly pose
+    q0: np.ndarray  # (9,) assembly joints (IK)
+    offsets: np.ndarray  # (9,) encoder zero offsets [rad] (0 where not driven)
+    driven: tuple[int, ...]  # joint indices (0..8) with a drive
+    nKT: list = field(default_factory=list)  # one kinematic tree per leg
+    oKT: list = field(default_factory=list)
+    nRotors: list = field(default_factory=list)  # per driven joint
+    oServos: list = field(default_factory=list)
+    oGears: list = field(default_factory=list)
+    lRotorTorques: list = field(default_factory=list)  # used while the servo saturates
+    oClosures: list = field(default_factory=list)
+    oSpheres: list = field(default_factory=list)
+    mTips: list = field(default_factory=list)  # (distal 1, distal 2) tip markers per leg
+    plate: PlateHandles | None = None
+
+
+@dataclass
+class PlateHandles:
+    nPads: list
+    mPads: list
+    oFlexures: list  # in SIDES order (12, 13, 23)
+    length0: np.ndarray  # (3,) unloaded flexure lengths [m]
+    oMounts: list
+    nHub: int  # -1 if the hub is clamped (sensor bench)
+    oHub: int
+    mHub: int
+    lForce: int
+    lTorque: int
+
+
+def calibration_offsets(pp: PlantParams) -> np.ndarray:
+    """Encoder zero offsets (9,) [rad], drawn once from N(0, offset_std) with offset_seed."""
+    rng = np.random.default_rng(int(pp.calibration.offset_seed))
+    return rng.normal(0.0, 1.0, 9) * pp.calibration.offset_std
+
+
+def _ground_coordinate(mbs) -> int:
+    nG = mbs.AddNode(ei.NodePointGround())
+    return mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
+
+
+def add_plate(mbs, p: Params, pp: PlantParams, pose, payload_mass: float, gravity: bool,
+              clamp_hub: bool = False) -> PlateHandles:
+    """Pads, slit flexures, hub mount and hub (or a clamped hub: the sensor bench)."""
+    a_world = input_points(p.geometry, pose)
+    pl = pp.plate
+    nPads, mPads = [], []
+    for a in a_world:
+        n = mbs.AddNode(ei.NodePoint(referenceCoordinates=list(a)))
+        o = mbs.AddObject(ei.MassPoint(mass=pl.pad_mass, nodeNumber=n))
+        nPads.append(n)
+        mPads.append(mbs.AddMarker(ei.MarkerNodePosition(nodeNumber=n)))
+        if gravity:
+            mbs.AddLoad(ei.LoadMassProportional(
+                markerNumber=mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=o)),
+                loadVector=[0.0, 0.0, -GRAVITY]))
+    oFlex, length0 = [], np.empty(3)
+    for s, (j, k) in enumerate(SIDES):
+        length0[s] = np.linalg.norm(a_world[k] - a_world[j])
+        oFlex.append(mbs.AddObject(ei.ObjectConnectorSpringDamper(
+            markerNumbers=[mPads[j], mPads[k]], referenceLength=float(length0[s]),
+            stiffness=p.sensor.slit_stiffness, damping=p.sensor.slit_damping)))
+    centre, rot = np.asarray(pose[:3], float), rotation(*pose[3:6])
+    if clamp_hub:
+        nHub, oHub = -1, mbs.AddObject(ei.ObjectGround())
+        mHub, lF, lT = -1, -1, -1
+        mHubPts = [mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=oHub, localPosition=list(a)))
+                   for a in a_world]
+    else:
+        nHub, oHub, mHub, lF, lT = _add_hub(mbs, p, pp, centre, rot, payload_mass, gravity)
+        mHubPts = [mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=oHub, localPosition=list(a)))
+                   for a in frames(p.geometry).plate_local]
+    oMounts = [mbs.AddObject(ei.CartesianSpringDamper(
+        markerNumbers=[mh, mp], stiffness=[pl.hub_mount_stiffness] * 3,
+        damping=[pl.hub_mount_damping] * 3)) for mh, mp in zip(mHubPts, mPads, strict=True)]
+    return PlateHandles(nPads, mPads, oFlex, length0, oMounts, nHub, oHub, mHub, lF, lT)
+
+
+def _add_hub(mbs, p: Params, pp: PlantParams, centre, rot, payload_mass, gravity):
+    """Hub rigid body: the plate's centre part plus the payload, COM at the plate centre."""
+    ine = p.inertia
+    m_hub = ine.plate_mass - 3.0 * pp.plate.pad_mass
+    j_pay = payload_mass * pp.plate.payload_gyration_radius ** 2
+    # a thin plate's zz may exceed xx + yy by rounding; keep the tensor physical
+    j_zz = min(ine.plate_inertia_zz, 2.0 * ine.plate_inertia_xx)
+    inertia = np.diag([ine.plate_inertia_xx + j_pay, ine.plate_inertia_xx + j_pay, j_zz + j_pay])
+    rbi = RigidBodyInertia(mass=m_hub + payload_mass, inertiaTensor=inertia)
+    oHub = mbs.CreateRigidBody(referencePosition=list(centre), referenceRotationMatrix=rot,
+                               inertia=rbi, nodeType=exu.NodeType.RotationRxyz,
+                               gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0])
+    nHub = mbs.GetObject(oHub)["nodeNumber"]
+    mHub = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=oHub, localPosition=[0.0, 0.0, 0.0]))
+    lF = mbs.AddLoad(ei.LoadForceVector(markerNumber=mHub, loadVector=[0.0, 0.0, 0.0]))
+    lT = mbs.AddLoad(ei.LoadTorqueVector(markerNumber=mHub, loadVector=[0.0, 0.0, 0.0]))
+    return nHub, oHub, mHub, lF, lT
+
+
+def _swing_axis_sign(fr, i: int) -> float:
+    """+1 if a rotation about +edge_dir tilts the linkage plane outward (phi > 0)."""
+    return float(np.sign(np.cross(fr.edge_dir[i], _Z) @ fr.edge_out[i]))
+
+
+def _leg_tree(p: Params, i: int):
+    """KT description of leg i: parents, rotations, offsets, COMs, inertias, masses."""
+    g, fr, ine = p.geometry, frames(p.geometry), p.inertia
+    s = _swing_axis_sign(fr, i)
+    a_s = s * fr.edge_dir[i]
+    r_s = np.column_stack([_Z, np.cross(a_s, _Z), a_s])  # swing axes in world
+    e_l, n_l = r_s.T @ fr.edge_dir[i], r_s.T @ _Z  # edge and plane 'up' in swing axes
+    r_m = np.column_stack([e_l, n_l, np.cross(e_l, n_l)])  # motor joint axes in swing axes
+    base = 5 * i
+    parents = [-1, base, base + 1, base, base + 3]
+    rots = [r_s, r_m, np.eye(3), r_m, np.eye(3)]
+    d = g.motor_half_spacing
+    offsets = [fr.edge_mid[i], -d * e_l, [g.proximal_length, 0, 0], d * e_l,
+               [g.proximal_length, 0, 0]]
+    i_perp = ine.swing_frame_mass * (2 * d) ** 2 / 12.0
+    j_sw = np.diag([i_perp, i_perp, ine.swing_frame_inertia])
+    j_pr = np.diag([1e-7, ine.proximal_inertia, ine.proximal_inertia])
+    j_di = np.diag([1e-7, ine.distal_inertia, ine.distal_inertia])
+    c_pr, c_di = [g.proximal_length / 2, 0, 0], [g.distal_length / 2, 0, 0]
+    coms = [[0, 0, 0], c_pr, c_di, c_pr, c_di]
+    inertias = [j_sw, j_pr, j_di, j_pr, j_di]
+    masses = [ine.swing_frame_mass, ine.proximal_mass, ine.distal_mass, ine.proximal_mass,
+              ine.distal_mass]
+    return parents, rots, offsets, coms, inertias, masses
+
+
+def _tree_coordinates(p: Params, pose, q: np.ndarray) -> np.ndarray:
+    """KT coordinates (15,) from the 9 IK joints: swing, theta_1, psi_1, theta_2, psi_2 per leg,
+    psi = in-plane angle of the distal link relative to its proximal link."""
+    fr = frames(p.geometry)
+    a, c = input_points(p.geometry, pose), elbows(p, q)
+    out = np.empty(15)
+    for i in range(3):
+        phi = q[6 + i]
+        n = np.cos(phi) * _Z + np.sin(phi) * fr.edge_out[i]
+        out[5 * i] = phi
+        for j in range(2):
+            dv = a[i] - c[i, j]
+            alpha = np.arctan2(dv @ n, dv @ fr.edge_dir[i])
+            th = q[2 * i + j]
+            out[5 * i + 1 + 2 * j] = th
+            out[5 * i + 2 + 2 * j] = np.angle(np.exp(1j * (alpha - th)))
+    return out
+
+
+def _add_legs(mbs, p: Params, pose, q0: np.ndarray, gravity: bool, h: PlantHandles) -> list:
+    """One kinematic tree per leg (a marker on a tree evaluates the whole tree, so three small
+    trees are cheaper than one), the loop closures; returns the tip markers of distal link 1."""
+    coords = _tree_coordinates(p, pose, q0)
+    l2 = p.geometry.distal_length
+    tips = []
+    for i in range(3):
+        parents, rots, offs, coms, inertias, masses = _leg_tree(p, i)
+        nKT = mbs.AddNode(ei.NodeGenericODE2(
+            referenceCoordinates=[0.0] * 5, initialCoordinates=list(coords[5 * i:5 * i + 5]),
+            initialCoordinates_t=[0.0] * 5, numberOfODE2Coordinates=5))
+        oKT = mbs.AddObject(ei.ObjectKinematicTree(
+            nodeNumber=nKT, jointTypes=[exu.JointType.RevoluteZ] * 5,
+            linkParents=[k - 5 * i if k >= 0 else -1 for k in parents],
+            jointTransformations=exu.Matrix3DList([np.asarray(r, float) for r in rots]),
+            jointOffsets=exu.Vector3DList([list(map(float, o)) for o in offs]),
+            linkCOMs=exu.Vector3DList([list(map(float, c)) for c in coms]),
+            linkInertiasCOM=exu.Matrix3DList(inertias), linkMasses=masses,
+            gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0]))
+        h.nKT.append(nKT)
+        h.oKT.append(oKT)
+        m1, m2 = (mbs.AddMarker(ei.MarkerKinematicTreeRigid(
+            objectNumber=oKT, linkNumber=k, localPosition=[l2, 0.0, 0.0])) for k in (2, 4))
+        h.oClosures.append(mbs.AddObject(ei.ObjectJointGeneric(
+            markerNumbers=[m1, m2], constrainedAxes=[1, 1, 0, 0, 0, 0])))
+        h.mTips.append((m1, m2))
+        tips.append(m1)
+    return tips
+
+
+def _add_drives(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
+    """Rotor, saturating PD servo and gear (stiffness + backlash) on every driven joint."""
+    mGround = _ground_coordinate(mbs)
+    for k in h.driven:
+        nR = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[h.q0[k]]))
+        mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=nR,
+                                                inertia=p.actuators.rotor_inertia_at_joint))
+        mR = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nR, coordinate=0))
+        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[KT_LEG[k]],
+                                                   coordinate=int(KT_INDEX[k])))
+        h.nRotors.append(nR)
+        h.oServos.append(mbs.AddObject(ei.CoordinateSpringDamper(
+            markerNumbers=[mGround, mR], stiffness=p.servo.kp, damping=p.servo.kd,
+            offset=float(h.q0[k] - h.offsets[k]))))
+        h.lRotorTorques.append(mbs.AddLoad(ei.LoadCoordinate(markerNumber=mR, load=0.0)))
+        # torque on the link = -F = k_g (x + offset), x = rotor - link; offset set by the
+        # backlash logic of the stepper (0 without backlash)
+        h.oGears.append(mbs.AddObject(ei.CoordinateSpringDamper(
+            markerNumbers=[mR, mL], stiffness=pp.drive.gear_stiffness,
+            damping=pp.drive.gear_damping, offset=0.0)))
+
+
+def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None,
+                payload_mass: float | None = None, gravity: bool = True,
+                offsets=None, link_gravity: bool | None = None) -> tuple:
+    """Build the plant assembled at ``pose`` (default nominal) from its IK solution.
+
+    ``payload_mass`` [kg] defaults to the parameter set's; ``offsets`` (9,) [rad] the encoder
+    zero offsets, default :func:`calibration_offsets`. ``link_gravity`` (default: ``gravity``)
+    switches the legs' own weight separately, for comparisons with the plate statics.
+    Servo targets start at the IK joints.
+    Returns ``(SC, mbs, PlantHandles)``; the system is assembled (``mbs.Assemble()``).
+    Raises ValueError for a payload outside [0, payload_max_kg] or a bad offsets shape.
+    """
+    pose = nominal_pose(p.geometry) if pose is None else np.asarray(pose, dtype=float)
+    m_pay = p.payload.mass if payload_mass is None else float(payload_mass)
+    if not 0.0 <= m_pay <= p.payload.max_mass:
+        raise ValueError(f"payload_mass = {m_pay:g} kg is outside [0, "
+                         f"{p.payload.max_mass:g}] kg (payload_max_kg)")
+    offs = calibration_offsets(pp) if offsets is None else np.asarray(offsets, dtype=float)
+    if offs.shape != (9,) or not np.all(np.isfinite(offs)):
+        raise ValueError(f"offsets must be 9 finite angles [rad], got {offs!r}")
+    driven = tuple(range(9)) if redundant else tuple(range(6))
+    offs = np.where(np.isin(np.arange(9), driven), offs, 0.0)
+    q0 = inverse_kinematics(p, pose)
+    h = PlantHandles(bool(redundant), pose.copy(), q0, offs, driven)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    g_links = gravity if link_gravity is None else link_gravity
+    tips = _add_legs(mbs, p, pose, q0, g_links, h)
+    h.plate = add_plate(mbs, p, pp, pose, m_pay, gravity)
+    h.oSpheres = [mbs.AddObject(ei.ObjectJointSpherical(markerNumbers=[tips[i],
+                                                                       h.plate.mPads[i]]))
+                  for i in range(3)]
+    _add_drives(mbs, p, pp, h)
+    mbs.Assemble()
+    return SC, mbs, h
+
+
+def tip_positions(mbs, h: PlantHandles, p: Params) -> np.ndarray:
+    """Tips (3, 2, 3) of both distal links of every leg, from the KT (current state)."""
+    pos = exu.OutputVariableType.Position
+    return np.array([[mbs.GetMarkerOutput(m, pos) for m in pair] for pair in h.mTips])
+
+
+def assembly_residual(mbs, h: PlantHandles, p: Params) -> float:
+    """Max distance [m] between the two distal tips of a leg and the IK input point."""
+    tips = tip_positions(mbs, h, p)
+    a = input_points(p.geometry, h.pose0)
+    return float(np.max(np.linalg.norm(tips - a[:, None, :], axis=2)))
+
+
+def set_servo_targets(mbs, h: PlantHandles, q_target) -> None:
+    """Servo set-points for the joint targets (9,) [rad]: rotor held at target - offset."""
+    for s, k in enumerate(h.driven):
+        mbs.SetObjectParameter(h.oServos[s], "offset", float(q_target[k] - h.offsets[k]))
+
+
+def joint_torques(mbs, h: PlantHandles) -> np.ndarray:
+    """Gear torque on each link (9,) [N m]; 0 for the passive swings."""
+    out = np.zeros(9)
+    for s, k in enumerate(h.driven):
+        out[k] = -mbs.GetObjectOutput(h.oGears[s], exu.OutputVariableType.Force)
+    return out
+
+
+def leg_forces(mbs, h: PlantHandles) -> np.ndarray:
+    """Forces f (9,) [N] the legs apply to the plate at A_1..A_3 (spherical joints)."""
+    return -np.concatenate([mbs.GetObjectOutput(o, exu.OutputVariableType.Force)
+                            for o in h.oSpheres])
+
+
+def pad_positions(mbs, h: PlantHandles) -> np.ndarray:
+    """Input points (pads) (3, 3) [m]."""
+    return np.array([mbs.GetNodeOutput(n, exu.OutputVariableType.Position)
+                     for n in h.plate.nPads])
+
+
+def set_external_wrench(mbs, h: PlantHandles, wrench) -> None:
+    """Force [N] and torque [N m] (6,) on the hub centre, world axes."""
+    w = np.asarray(wrench, dtype=float)
+    mbs.SetLoadParameter(h.plate.lForce, "loadVector", list(map(float, w[:3])))
+    mbs.SetLoadParameter(h.plate.lTorque, "loadVector", list(map(float, w[3:])))
+
+
+def solve_static(mbs, h: PlantHandles, tolerance: float = 1e-10) -> None:
+    """Static equilibrium of the current set-points and loads (no saturation logic; use with
+    zero backlash). Raises RuntimeError if Exudyn's static solver fails."""
+    ss = exu.SimulationSettings()
+    ss.staticSolver.newton.relativeTolerance = tolerance
+    ss.staticSolver.verboseMode = 0
+    ss.staticSolver.numberOfLoadSteps = 1
+    ss.staticSolver.adaptiveStep = False  # fail fast: an unstable pose does not converge
+    ss.staticSolver.newton.maxIterations = 25
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ss.solution.file.write = False
+    if not mbs.SolveStatic(ss):
+        raise RuntimeError(f"static solve failed (redundant={h.redundant}, pose0 "
+                           f"{h.pose0.tolist()})")
+
+
+def internal_stiffness(p: Params, pp: PlantParams, pose=None, redundant: bool = True,
+                       step: float = 1e-4) -> np.ndarray:
+    """Effective internal stiffness K_int (3, 3) [N/m] of the whole chain (servos, gears,
+    legs, flexures), statically: the input-point targets are moved by the internal
+    displacement dP_i = step e_k as the control law does (p* = p_t - G_i dP_i, eq 22-25),
+    K_int[:, k] = -(f_i(step e_k) - f_i(0)) / step, f_i the calibrated sensor reading.
+    Gravity off, no actuator errors. The correction loop per sample is
+    f_{n+1} = (I - K_int / k) f_n; an ideal chain gives K_int = K_s N N^T."""
+    from .control import corrected_points  # local: control imports nothing of the plant
+    from .kinematics import joints_from_points
+    from .sensor import calibration_matrix, flexure_extensions
+
+    pp0 = pp.without_errors()
+    pose = nominal_pose(p.geometry) if pose is None else np.asarray(pose, dtype=float)
+    SC, mbs, h = build_plant(p, pp0, redundant=redundant, pose=pose, payload_mass=0.0,
+                             gravity=False, offsets=np.zeros(9))
+    cal = calibration_matrix(p, pp0)
+
+    def reading(dpi):
+        set_servo_targets(mbs, h, joints_from_points(p, corrected_points(p, pose, dpi)))
+        solve_static(mbs, h)
+        return cal @ flexure_extensions(mbs, h.plate)
+
+    f0 = reading(np.zeros(3))
+    return np.column_stack([-(reading(step * e) - f0) / step for e in np.eye(3)])
+
+
+def link_angles(mbs, h: PlantHandles) -> np.ndarray:
+    """The nine joint angles (9,) [rad] of the legs (true link angles)."""
+    return np.array([mbs.GetNodeOutput(h.nKT[KT_LEG[k]], exu.OutputVariableType.Coordinates)
+                     [KT_INDEX[k]] for k in range(9)])

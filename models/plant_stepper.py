@@ -1,0 +1,236 @@
+"""Co-simulation stepping interface of the Exudyn plant (used in-process and by the FMU).
+
+>>> st = PlantStepper(redundant=True, plant_params=load_plant_params().without_errors(),
+...                   gravity=False)
+>>> st.step(0.02)
+>>> round(st.time, 6), bool(abs(st.internal_forces(measured=False)).max() < 0.05)
+(0.02, True)
+
+Each internal step (``[solver] internal_step_ms``, implicit generalized-alpha, sparse LU):
+first the drive logic (servo torque saturation, backlash contact state) is updated from the
+state at the step's start (semi-implicit: switches are one internal step late), then Exudyn
+advances one step. The sensor filter runs every internal step; noise and quantisation are
+applied once per :meth:`step` (one sample per communication step).
+"""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+
+from .errors import ModelError
+from .geometry import euler_from_rotation
+from .kinematics import pose_from_points
+from .parameters import Params, load_params
+from .plant import KT_INDEX, KT_LEG, build_plant
+from .plant_params import PlantParams, load_plant_params
+from .sensor import SignalChain, calibration_matrix, flexure_extensions
+
+_OUT = exu.OutputVariableType
+#: stiffness left inside the backlash gap, relative to the gear (lubricant drag, keeps the
+#: static problem regular)
+GAP_STIFFNESS_FRACTION = 0.01
+
+
+class PlantSolverError(ModelError, RuntimeError):
+    """The implicit solver failed; the message names the time and the last good state."""
+
+
+class PlantStepper:
+    """The plant advanced by communication steps; inputs held constant over a step."""
+
+    def __init__(self, params: Params | None = None, plant_params: PlantParams | None = None,
+                 redundant: bool = True, pose=None, payload_mass: float | None = None,
+                 gravity: bool = True, offsets=None, internal_step: float | None = None):
+        self.p = load_params() if params is None else params
+        self.pp = load_plant_params() if plant_params is None else plant_params
+        self.SC, self.mbs, self.h = build_plant(self.p, self.pp, redundant=redundant, pose=pose,
+                                                payload_mass=payload_mass, gravity=gravity,
+                                                offsets=offsets)
+        self.dt = self.pp.solver.internal_step if internal_step is None else float(internal_step)
+        if not 1e-5 <= self.dt <= 0.02:
+            raise ValueError(f"internal_step = {self.dt:g} s is outside [1e-05, 0.02] s")
+        self.time = 0.0
+        self.targets = self.h.q0.copy()
+        self.calibration = calibration_matrix(self.p, self.pp)
+        self._index_coordinates()
+        self._saturated = np.zeros(len(self.h.driven), dtype=bool)
+        self._gear_mode = np.zeros(len(self.h.driven), dtype=int)  # -1, 0 (gap), +1
+        self._t_filtered = 0.0
+        self.signal = SignalChain(self.pp.signal, np.zeros(3))
+        self._init_solver()
+        self.signal.state = self.internal_forces(measured=False)
+        self._sample = self.signal.sample()
+        self._last_good = self._state_summary()
+
+    # --- set-up -------------------------------------------------------------------------
+    def _index_coordinates(self) -> None:
+        mbs, h = self.mbs, self.h
+        self._i_rotor = np.array([mbs.GetNodeODE2Index(n) for n in h.nRotors], dtype=int)
+        kt0 = [mbs.GetNodeODE2Index(n) for n in h.nKT]
+        self._i_link = np.array([kt0[KT_LEG[k]] + KT_INDEX[k] for k in range(9)], dtype=int)
+
+    def _init_solver(self) -> None:
+        ss = exu.SimulationSettings()
+        ti = ss.timeIntegration
+        ti.endTime, ti.numberOfSteps = self.dt, 1
+        ti.generalizedAlpha.spectralRadius = self.pp.solver.spectral_radius
+        ti.newton.useModifiedNewton = True
+        ti.newton.relativeTolerance = self.pp.solver.newton_relative_tolerance
+        ti.verboseMode = 0
+        ti.adaptiveStep = False
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        self.ss = ss
+        self.solver = exu.MainSolverImplicitSecondOrder()
+        self.solver.InitializeSolver(self.mbs, ss)
+        self.mbs.SetPreStepUserFunction(self._pre_step)
+
+    def _pre_step(self, mbs, t) -> bool:
+        """Called by the solver before every internal step: the sensor filter catches up
+        with the state at the step's start, then the drive logic."""
+        if t > self._t_filtered + 0.5 * self.dt:
+            self.signal.filter(self.internal_forces(measured=False), t - self._t_filtered)
+            self._t_filtered = t
+        self._update_drives()
+        return True
+
+    # --- inputs -------------------------------------------------------------------------
+    def set_targets(self, q_target) -> None:
+        """Nine joint targets [rad] (the swing targets are ignored when non-redundant)."""
+        q = np.asarray(q_target, dtype=float)
+        if q.shape != (9,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"joint targets must be 9 finite angles [rad], got {q!r}")
+        self.targets = q.copy()
+        for s, k in enumerate(self.h.driven):
+            if not self._saturated[s]:
+                self.mbs.SetObjectParameter(self.h.oServos[s], "offset",
+                                            float(q[k] - self.h.offsets[k]))
+
+    def set_external_wrench(self, wrench) -> None:
+        """Force [N] and torque [N m] (6,) on the end effector (hub centre), world axes."""
+        w = np.asarray(wrench, dtype=float)
+        if w.shape != (6,) or not np.all(np.isfinite(w)):
+            raise ValueError(f"external wrench must be 6 finite numbers [fx fy fz tx ty tz], "
+                             f"got {w!r}")
+        pl = self.h.plate
+        self.mbs.SetLoadParameter(pl.lForce, "loadVector", list(map(float, w[:3])))
+        self.mbs.SetLoadParameter(pl.lTorque, "loadVector", list(map(float, w[3:])))
+
+    # --- drive logic --------------------------------------------------------------------
+    def _update_drives(self) -> None:
+        sd = self.mbs.systemData
+        x = np.asarray(sd.GetODE2Coordinates())
+        v = np.asarray(sd.GetODE2Coordinates_t())
+        drv = np.array(self.h.driven)
+        self._update_saturation(x[self._i_rotor], v[self._i_rotor], drv)
+        if self.pp.drive.backlash > 0.0:
+            self._update_backlash(x[self._i_rotor] - x[self._i_link[drv]])
+
+    def _update_saturation(self, qr, vr, drv) -> None:
+        sv, act, h = self.p.servo, self.p.actuators, self.h
+        tau = sv.kp * (self.targets[drv] - h.offsets[drv] - qr) - sv.kd * vr
+        sat = np.abs(tau) > act.peak_torque
+        for s in np.flatnonzero(sat | self._saturated):
+            if sat[s]:
+                self.mbs.SetLoadParameter(h.lRotorTorques[s], "load",
+                                          float(np.sign(tau[s]) * act.peak_torque))
+            if sat[s] != self._saturated[s]:
+                k, d = (0.0, 0.0) if sat[s] else (sv.kp, sv.kd)
+                o = h.oServos[s]
+                self.mbs.SetObjectParameter(o, "stiffness", k)
+                self.mbs.SetObjectParameter(o, "damping", d)
+                if not sat[s]:
+                    self.mbs.SetLoadParameter(h.lRotorTorques[s], "load", 0.0)
+                    k_ = drv[s]
+                    self.mbs.SetObjectParameter(o, "offset",
+                                                float(self.targets[k_] - h.offsets[k_]))
+        self._saturated = sat
+
+    def _update_backlash(self, windup) -> None:
+        """Dead zone +-b/2: inside, a weak spring; outside, the gear stiffness (continuous)."""
+        kg, half = self.pp.drive.gear_stiffness, 0.5 * self.pp.drive.backlash
+        kr = GAP_STIFFNESS_FRACTION * kg
+        mode = np.where(windup > half, 1, np.where(windup < -half, -1, 0))
+        for s in np.flatnonzero(mode != self._gear_mode):
+            k = kr if mode[s] == 0 else kr + kg
+            off = -mode[s] * kg * half / (kr + kg)
+            self.mbs.SetObjectParameter(self.h.oGears[s], "stiffness", float(k))
+            self.mbs.SetObjectParameter(self.h.oGears[s], "offset", float(off))
+        self._gear_mode = mode
+
+    # --- stepping -----------------------------------------------------------------------
+    def step(self, dt: float) -> None:
+        """Advance by ``dt`` [s] (a whole number of internal steps, at least one).
+
+        Raises PlantSolverError naming the time and the last good state on solver failure.
+        """
+        n = int(round(dt / self.dt))
+        if n < 1 or abs(n * self.dt - dt) > 1e-9 * max(1.0, dt):
+            raise ValueError(f"communication step {dt:g} s must be a positive multiple of the "
+                             f"internal step {self.dt:g} s")
+        t0 = self.time
+        self.solver.it.startTime, self.solver.it.endTime = t0, t0 + n * self.dt
+        ok = self.solver.SolveSteps(self.mbs, self.ss)
+        if not ok or not np.all(np.isfinite(self.mbs.systemData.GetODE2Coordinates())):
+            t_fail = self.mbs.systemData.GetTime()
+            raise PlantSolverError(
+                f"Exudyn implicit solver failed near t = {t_fail:.6f} s (communication step "
+                f"{t0:.6f} .. {t0 + n * self.dt:.6f} s); last good state (t = {t0:.6f} s): "
+                f"{self._last_good}")
+        self.time = t0 + n * self.dt
+        self._sample = self.signal.sample()
+        self._last_good = self._state_summary()
+
+    def _state_summary(self) -> str:
+        q = np.degrees(self.joint_angles())
+        return (f"joints [deg] {np.round(q, 4).tolist()}, pose {np.round(self.pose(), 6).tolist()}"
+                f", internal forces [N] {np.round(self.internal_forces(False), 4).tolist()}")
+
+    # --- outputs ------------------------------------------------------------------------
+    def joint_angles(self) -> np.ndarray:
+        """Link angles (9,) [rad] (true, without encoder offsets)."""
+        return np.asarray(self.mbs.systemData.GetODE2Coordinates())[self._i_link]
+
+    def encoder_angles(self) -> np.ndarray:
+        """What the encoders read (9,) [rad]: rotor angle + zero offset (link angle if not
+        driven)."""
+        out = self.joint_angles()
+        x = np.asarray(self.mbs.systemData.GetODE2Coordinates())
+        drv = list(self.h.driven)
+        out[drv] = x[self._i_rotor] + self.h.offsets[drv]
+        return out
+
+    def joint_torques(self) -> np.ndarray:
+        """Gear torque on each link (9,) [N m]; 0 for the passive swings."""
+        out = np.zeros(9)
+        for s, k in enumerate(self.h.driven):
+            out[k] = -self.mbs.GetObjectOutput(self.h.oGears[s], _OUT.Force)
+        return out
+
+    def internal_forces(self, measured: bool = True) -> np.ndarray:
+        """f_i1, f_i2, f_i3 (3,) [N]: the last sample of the sensor signal chain, or (False)
+        the calibrated flexure reading now, without filter, noise and quantisation."""
+        if measured:
+            return self._sample.copy()
+        return self.calibration @ flexure_extensions(self.mbs, self.h.plate)
+
+    def input_points(self) -> np.ndarray:
+        """Pad (input point) positions (3, 3) [m]."""
+        return np.array([self.mbs.GetNodeOutput(n, _OUT.Position) for n in self.h.plate.nPads])
+
+    def pose(self) -> np.ndarray:
+        """End-effector pose (6,): rigid fit of the plate triangle to the input points."""
+        return pose_from_points(self.p, self.input_points())
+
+    def hub_pose(self) -> np.ndarray:
+        """Pose (6,) of the hub (plate centre part carrying the payload)."""
+        n = self.h.plate.nHub
+        pos = self.mbs.GetNodeOutput(n, _OUT.Position)
+        rot = np.asarray(self.mbs.GetNodeOutput(n, _OUT.RotationMatrix)).reshape(3, 3)
+        return np.concatenate([pos, euler_from_rotation(rot)])
+
+    def leg_forces(self) -> np.ndarray:
+        """Forces f (9,) [N] the legs apply to the plate at A_1..A_3 (spherical joints)."""
+        return -np.concatenate([self.mbs.GetObjectOutput(o, _OUT.Force)
+                                for o in self.h.oSpheres])

@@ -1,0 +1,93 @@
+"""The slit-type internal force sensor: calibration on a test bench and the signal chain.
+
+Raw signal: the extensions of the three slit flexures (sides 12, 13, 23) [m], from the pad
+positions. Channels: f_i = C @ extension [N], eq (12)'s f_i1..f_i3 (compression of a side
+positive). C is found the way a real sensor is calibrated: the plate alone on the bench,
+clamped at its centre mount (one rigid clamp: statically determinate), loaded at the input
+points with the three unit internal loads f = G^-T [0; e_k] (models.statics.leg_forces);
+C = F D^-1 with D the measured extensions. The signal chain adds a first-order filter,
+noise and quantisation (models/params/plant.toml [signal]).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import exudyn as exu
+import exudyn.itemInterface as ei
+import numpy as np
+
+from .geometry import input_points, nominal_pose
+from .parameters import Params
+from .plant import PlateHandles, add_plate
+from .plant_params import PlantParams, Signal
+from .statics import leg_forces
+
+_POS = exu.OutputVariableType.Position
+
+
+def flexure_extensions(mbs, plate: PlateHandles) -> np.ndarray:
+    """Current length minus unloaded length of the flexures 12, 13, 23 (3,) [m]."""
+    a = np.array([mbs.GetNodeOutput(n, _POS) for n in plate.nPads])
+    lengths = np.linalg.norm(a[[1, 2, 2]] - a[[0, 0, 1]], axis=1)
+    return lengths - plate.length0
+
+
+def build_sensor_bench(p: Params, pp: PlantParams, pose=None):
+    """The plate alone, hub clamped, a force load on every pad: (SC, mbs, plate, loads)."""
+    pose = nominal_pose(p.geometry) if pose is None else np.asarray(pose, dtype=float)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    plate = add_plate(mbs, p, pp, pose, payload_mass=0.0, gravity=False, clamp_hub=True)
+    loads = [mbs.AddLoad(ei.LoadForceVector(markerNumber=m, loadVector=[0.0, 0.0, 0.0]))
+             for m in plate.mPads]
+    mbs.Assemble()
+    return SC, mbs, plate, loads
+
+
+def bench_extensions(p: Params, pp: PlantParams, pad_forces, pose=None) -> np.ndarray:
+    """Flexure extensions (3,) [m] on the bench under pad forces (3, 3) [N] (static)."""
+    SC, mbs, plate, loads = build_sensor_bench(p, pp, pose)
+    for lo, f in zip(loads, np.asarray(pad_forces, dtype=float), strict=True):
+        mbs.SetLoadParameter(lo, "loadVector", list(map(float, f)))
+    ss = exu.SimulationSettings()
+    ss.staticSolver.newton.relativeTolerance = 1e-12
+    ss.staticSolver.verboseMode = 0
+    ss.solution.file.write = False
+    if not mbs.SolveStatic(ss):
+        raise RuntimeError(f"static solve of the sensor bench failed for pad forces "
+                           f"{np.asarray(pad_forces).tolist()}")
+    return flexure_extensions(mbs, plate)
+
+
+@lru_cache(maxsize=16)
+def calibration_matrix(p: Params, pp: PlantParams) -> np.ndarray:
+    """C (3, 3) [N/m]: channels = C @ extensions, from three unit internal loads on the bench."""
+    g = p.geometry
+    pose = nominal_pose(g)
+    a = input_points(g, pose)
+    d = np.column_stack([
+        bench_extensions(p, pp, leg_forces(a, pose[:3], np.zeros(6), e).reshape(3, 3), pose)
+        for e in np.eye(3)])
+    c = np.linalg.inv(d)
+    c.setflags(write=False)
+    return c
+
+
+class SignalChain:
+    """First-order filter (run every internal step), then noise and quantisation per sample."""
+
+    def __init__(self, sig: Signal, initial=None):
+        self.sig = sig
+        self.state = np.zeros(3) if initial is None else np.array(initial, dtype=float)
+        self.rng = np.random.default_rng(int(sig.noise_seed))
+
+    def filter(self, value: np.ndarray, dt: float) -> None:
+        tau = self.sig.filter_time_constant
+        alpha = 1.0 if tau <= 0.0 else -np.expm1(-dt / tau)
+        self.state += alpha * (np.asarray(value) - self.state)
+
+    def sample(self) -> np.ndarray:
+        out = self.state + self.sig.noise_std * self.rng.standard_normal(3)
+        q = self.sig.quantisation
+        return np.round(out / q) * q if q > 0.0 else out
