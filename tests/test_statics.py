@@ -21,6 +21,12 @@ coords = st.floats(-0.2, 0.2, allow_nan=False)
 triangles = st.lists(st.tuples(coords, coords, coords), min_size=3, max_size=3).map(np.array)
 
 
+def well_shaped(a) -> bool:
+    """Not degenerate: no side shorter than 1 mm and a shape quality above 1e-3."""
+    sides = [np.linalg.norm(a[k] - a[j]) for j, k in ((0, 1), (0, 2), (1, 2))]
+    return min(sides) > 1e-3 and quality(a) > 1e-3
+
+
 def quality(a):
     """Area over the square of the longest side: 0 for degenerate triangles, 0.43 equilateral."""
     sides = [np.linalg.norm(a[k] - a[j]) for j, k in ((0, 1), (0, 2), (1, 2))]
@@ -31,8 +37,7 @@ def quality(a):
 @settings(max_examples=300, deadline=None)
 @given(triangles, st.tuples(coords, coords, coords).map(np.array))
 def test_gt_is_invertible_for_every_non_degenerate_triangle(a, centre):
-    if quality(a) < 1e-3 or min(np.linalg.norm(a[k] - a[j]) for j, k in
-                                 ((0, 1), (0, 2), (1, 2))) < 1e-3:
+    if not well_shaped(a):
         return
     gt = grasp_matrix_t(a, centre)
     assert np.linalg.matrix_rank(gt) == 9
@@ -51,7 +56,7 @@ def test_collinear_points_are_refused():
 @settings(max_examples=200, deadline=None)
 @given(triangles, st.lists(st.floats(-50, 50), min_size=9, max_size=9).map(np.array))
 def test_rows_1_to_6_are_net_force_and_moment(a, f):
-    if quality(a) < 1e-3:
+    if not well_shaped(a):
         return
     centre = a.mean(axis=0) + [0.01, -0.02, 0.03]
     forces = f.reshape(3, 3)
