@@ -41,7 +41,8 @@ class PlantStepper:
 
     def __init__(self, params: Params | None = None, plant_params: PlantParams | None = None,
                  redundant: bool = True, pose=None, payload_mass: float | None = None,
-                 gravity: bool = True, offsets=None, internal_step: float | None = None):
+                 gravity: bool = True, offsets=None, internal_step: float | None = None,
+                 solver_callback: bool = True):
         self.p = load_params() if params is None else params
         self.pp = load_plant_params() if plant_params is None else plant_params
         self.SC, self.mbs, self.h = build_plant(self.p, self.pp, redundant=redundant, pose=pose,
@@ -51,6 +52,11 @@ class PlantStepper:
         if not 1e-5 <= self.dt <= 0.02:
             raise ValueError(f"internal_step = {self.dt:g} s is outside [1e-05, 0.02] s")
         self.time = 0.0
+        # True: the drive logic runs in Exudyn's pre-step user function (fast: one SolveSteps
+        # per communication step). False: a Python loop of one SolveSteps per internal step,
+        # no callback from C++ into Python (needed where that deadlocks: pythonfmu's worker
+        # thread in a non-Python host); same physics, Newton iterates differ (~tolerance).
+        self.solver_callback = bool(solver_callback)
         self.targets = self.h.q0.copy()
         self.calibration = calibration_matrix(self.p, self.pp)
         self._index_coordinates()
@@ -84,7 +90,8 @@ class PlantStepper:
         self.ss = ss
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.solver.InitializeSolver(self.mbs, ss)
-        self.mbs.SetPreStepUserFunction(self._pre_step)
+        if self.solver_callback:
+            self.mbs.SetPreStepUserFunction(self._pre_step)
 
     def _pre_step(self, mbs, t) -> bool:
         """Called by the solver before every internal step: the sensor filter catches up
@@ -170,9 +177,8 @@ class PlantStepper:
             raise ValueError(f"communication step {dt:g} s must be a positive multiple of the "
                              f"internal step {self.dt:g} s")
         t0 = self.time
-        self.solver.it.startTime, self.solver.it.endTime = t0, t0 + n * self.dt
-        ok = self.solver.SolveSteps(self.mbs, self.ss)
-        if not ok or not np.all(np.isfinite(self.mbs.systemData.GetODE2Coordinates())):
+        ok = self._solve(t0, n) and np.all(np.isfinite(self.mbs.systemData.GetODE2Coordinates()))
+        if not ok:
             t_fail = self.mbs.systemData.GetTime()
             raise PlantSolverError(
                 f"Exudyn implicit solver failed near t = {t_fail:.6f} s (communication step "
@@ -181,6 +187,18 @@ class PlantStepper:
         self.time = t0 + n * self.dt
         self._sample = self.signal.sample()
         self._last_good = self._state_summary()
+
+    def _solve(self, t0: float, n: int) -> bool:
+        it = self.solver.it
+        if self.solver_callback:
+            it.startTime, it.endTime = t0, t0 + n * self.dt
+            return bool(self.solver.SolveSteps(self.mbs, self.ss))
+        for k in range(n):
+            self._pre_step(self.mbs, t0 + k * self.dt)
+            it.startTime, it.endTime = t0 + k * self.dt, t0 + (k + 1) * self.dt
+            if not self.solver.SolveSteps(self.mbs, self.ss):
+                return False
+        return True
 
     def _state_summary(self) -> str:
         q = np.degrees(self.joint_angles())
