@@ -5,7 +5,7 @@ value and the allowed range.
 
 >>> pp = load_plant_params()
 >>> round(pp.drive.gear_stiffness, 1), round(pp.plate.hub_mount_stiffness)
-(100.0, 20000)
+(250.0, 20000)
 >>> zero = pp.without_errors()
 >>> zero.drive.backlash, zero.calibration.offset_std
 (0.0, 0.0)
