@@ -132,3 +132,23 @@ def test_fmu_in_a_non_python_host_matches_fmpy(plant_fmu, tmp_path):
         t = round((k + 1) * DT, 9)
         assert t in got, f"fmi-sim output has no row at t = {t}"
         assert np.abs(np.array(got[t]) - ref[k]).max() < 1e-9
+
+
+def test_fmu_parameter_defaults_are_the_parameter_files():
+    """The FMU's start values repeat the parameter files; a change there must show here."""
+    import math
+
+    from models.parameters import load_params
+    from models.plant_params import load_plant_params
+    p, pp, v = load_params(), load_plant_params(), default_values()
+    pairs = [(v["slit_stiffness_n_per_mm"] * 1e3, p.sensor.slit_stiffness),
+             (v["payload_mass_kg"], p.payload.mass), (v["kp_nm_per_rad"], p.servo.kp),
+             (v["kd_nms_per_rad"], p.servo.kd),
+             (v["gear_stiffness_nm_per_rad"], pp.drive.gear_stiffness),
+             (math.radians(v["backlash_deg"]), pp.drive.backlash),
+             (math.radians(v["offset_std_deg"]), pp.calibration.offset_std),
+             (v["internal_step_ms"] * 1e-3, pp.solver.internal_step),
+             (v["z0_m"], p.geometry.nominal_height),
+             (float(v["offset_seed"]), pp.calibration.offset_seed)]
+    for fmu_value, file_value in pairs:
+        assert fmu_value == pytest.approx(file_value, rel=1e-12)

@@ -36,7 +36,7 @@ REAL_PARAMETERS = (
     ("payload_mass_kg", 1.0, "payload on the hub, 0 .. payload_max_kg"),
     ("kp_nm_per_rad", 40.0, "servo proportional gain at the joint"),
     ("kd_nms_per_rad", 1.4, "servo derivative gain at the joint"),
-    ("gear_stiffness_nm_per_rad", 100.0, "gear torsional stiffness"),
+    ("gear_stiffness_nm_per_rad", 250.0, "gear torsional stiffness"),
     ("backlash_deg", 0.2, "total gear backlash"),
     ("offset_std_deg", 0.15, "std of the seeded encoder zero offsets"),
     ("internal_step_ms", 2.0, "the plant's own implicit step"),
@@ -106,6 +106,13 @@ class Plant(Fmi2Slave):
             return False
         self._publish()
         return True
+
+    def terminate(self):
+        # Destroy the Exudyn system while the interpreter is fully alive: left to Py_Finalize
+        # in a non-Python host, its teardown crashes now and then (SIGSEGV at exit).
+        import gc
+        self.stepper = None
+        gc.collect()
 
     def _publish(self) -> None:
         st = self.stepper
