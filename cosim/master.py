@@ -101,16 +101,51 @@ class Slave:
                    stop_time)
 
     def _instantiate(self, kwargs):
+        self.messages: list[str] = []
         if self.version.startswith("3"):
             from fmpy.fmi3 import FMU3Slave
 
             self.fmu = FMU3Slave(**kwargs)
-            self.fmu.instantiate()
+            self.fmu.instantiate(logMessage=self._log3)
         else:
             from fmpy.fmi2 import FMU2Slave
 
             self.fmu = FMU2Slave(**kwargs)
-            self.fmu.instantiate()
+            self.fmu.instantiate(callbacks=self._callbacks2(), loggingOn=True)
+
+    def _keep(self, status, message) -> None:
+        # The FMU's own words go into the error the master raises; keep the last few.
+        label = ["ok", "warning", "discard", "error", "fatal", "pending"][min(status, 5)]
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        self.messages = (self.messages + [f"[{label}] {text.strip()}"])[-5:]
+
+    def _log3(self, env, status, category, message) -> None:
+        self._keep(status, message)
+
+    def _callbacks2(self):
+        from ctypes import byref
+
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(
+            lambda env, name, status, category, message: self._keep(status, message))
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # fmpy's native proxy expands the logger's printf-style format
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(cb))
+        except Exception:  # noqa: BLE001 - messages then arrive unformatted
+            pass
+        self._cb = cb  # the FMU keeps a pointer: keep the structure alive
+        return cb
 
     def _initialize(self, parameters, start_time, stop_time):
         if self.version.startswith("3"):
@@ -130,8 +165,10 @@ class Slave:
         except Exception as exc:  # fmpy's FMICallException and ctypes errors alike
             # After fmi2Fatal / fmi3Fatal no FMI function may be called, not even free.
             self.fatal = getattr(exc, "status", None) == 4
+            said = "; ".join(getattr(self, "messages", []))
             raise CosimError(f"component {self.name!r} at t = {time:.6g} s: {what} failed: "
-                             f"{exc}", time=time) from exc
+                             f"{exc}" + (f" The FMU said: {said}" if said else ""),
+                             time=time) from exc
 
     def variable(self, name: str):
         try:

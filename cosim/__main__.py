@@ -1,0 +1,98 @@
+"""Command line of the co-simulation: ``python -m cosim [run|list|build|study|ssp] ...``.
+
+With no arguments: the paper's set. Builds what is missing, runs fig13a/b/c (and our
+fig13c_integral) and fig12, writes results/<run>/ for each, results/fig13.png,
+results/fig12.png and results/summary.txt.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+PAPER_SET = ("fig13a", "fig13b", "fig13c", "fig13c_integral", "fig12")
+
+
+def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
+    from .run import ensure_fmus, run_scenario
+    from .scenario import load_scenario
+
+    scenarios = [v for n in names for v in load_scenario(n).variants()]  # all checked first
+    fmus = ensure_fmus()
+    done = {}
+    for sc in scenarios:
+        r = run_scenario(sc, results, fmus, fmi_version, progress)
+        done[sc.name] = (sc, r)
+        print(f"{sc.name}: internal force rms after the move "
+              f"{r.metrics['internal_force_rms_after_move_n']:.3f} N, eta error rms 0-2 s "
+              f"{r.metrics['eta_error_rms_0_2s_deg']:.3f} deg -> {r.out_dir}")
+    return done
+
+
+def paper_set(results: Path, fmi_version: int = 2, progress: bool = True) -> Path:
+    from .plots import plot_fig12, plot_fig13
+    from .summary import summary_text
+
+    done = _run(PAPER_SET, results, fmi_version, progress)
+    fig13 = [(done[n][0], done[n][1].series) for n in ("fig13a", "fig13b", "fig13c")]
+    plot_fig13(fig13, results / "fig13.png")
+    fig12 = [(sc, r.series) for name, (sc, r) in done.items() if name.startswith("fig12_")]
+    plot_fig12(fig12, results / "fig12.png")
+    text = summary_text({n: (sc, r.series, r.metrics) for n, (sc, r) in done.items()})
+    (results / "summary.txt").write_text(text)
+    print(text)
+    return results / "summary.txt"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cosim", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--results", type=Path, default=Path("results"), help="output folder")
+    ap.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="controller FMI version")
+    ap.add_argument("--no-progress", action="store_true")
+    sub = ap.add_subparsers(dest="cmd")
+    r = sub.add_parser("run", help="run scenarios by name or path")
+    r.add_argument("scenarios", nargs="+")
+    sub.add_parser("list", help="list the scenarios")
+    sub.add_parser("build", help="build the FMUs (when missing or out of date)")
+    s = sub.add_parser("study", help="run a parameter study on Dask")
+    s.add_argument("study", type=Path)
+    s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    s.add_argument("--workers", type=int, default=None)
+    args = ap.parse_args(argv)
+
+    from .master import CosimError
+    from .scenario import SCENARIOS, ScenarioError, load_scenario
+    from .study import StudyError
+
+    try:
+        if args.cmd is None:
+            paper_set(args.results, args.fmi, not args.no_progress)
+        elif args.cmd == "run":
+            _run(args.scenarios, args.results, args.fmi, not args.no_progress)
+        elif args.cmd == "list":
+            for f in sorted(SCENARIOS.glob("*.toml")):
+                sc = load_scenario(f)
+                print(f"{f.stem:18s} {sc.description}")
+        elif args.cmd == "build":
+            from .run import ensure_fmus
+
+            for k, v in ensure_fmus().items():
+                print(f"{k}: {v}")
+        elif args.cmd == "study":
+            from .study import load_study, run_study
+
+            st = load_study(args.study)
+            res = run_study(st, args.results / "studies" / st.name, args.scheduler,
+                            args.workers, not args.no_progress)
+            print(f"{res.computed} points run ({res.failed} failed), {res.finished} of "
+                  f"{len(st.points)} finished -> {res.table}")
+    except (ScenarioError, StudyError, CosimError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,174 @@
+"""Run a scenario on the plant and controller FMUs and write ``results/<run>/``.
+
+The system: the controller FMU (C, FMI 2 or 3) sampled every 20 ms, the plant FMU (Exudyn
+through pythonfmu) on a step that divides it; the scenario's pose trajectory feeds the
+controller; the plant's internal forces feed the controller, its joint targets the plant.
+
+``results/<run>/`` holds ``timeseries.csv`` (fmpy.util.read_csv reads it), ``run.json``
+(scenario, parameters, metrics, versions, FMU checksums), and ``<run>.png``. A run that fails
+midway writes what it recorded before raising.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import platform
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .master import Component, Connection, CosimError, Master
+from .scenario import Scenario, quintic
+
+POSE = ("x", "y", "z", "xi", "eta", "zeta")
+JOINTS = ("theta_11", "theta_12", "theta_21", "theta_22", "theta_31", "theta_32",
+          "phi_1", "phi_2", "phi_3")
+INTERNAL = ("f_i1", "f_i2", "f_i3")
+RECORD = ([f"plant.{n}" for n in POSE] + [f"plant.{n}" for n in INTERNAL]
+          + [f"plant.tau_{j}" for j in JOINTS] + ["ctrl.status"]
+          + [f"ctrl.dP_i{i}" for i in (1, 2, 3)])
+
+
+def ensure_fmus(out_dir: Path | None = None) -> dict[str, Path]:
+    """Build the controller and plant FMUs when missing or out of date."""
+    from fmus.build import DEFAULT_OUT, ensure_controller_fmus
+
+    out = Path(out_dir or DEFAULT_OUT)
+    fmus = dict(ensure_controller_fmus(out))
+    plant = out / "Plant.fmu"
+    if not plant.exists() or plant.stat().st_mtime < _newest_source():
+        from fmus.plant.build import build
+
+        build(out)
+    fmus["plant"] = plant
+    return fmus
+
+
+def _newest_source() -> float:
+    root = Path(__file__).resolve().parents[1]
+    files = [*root.glob("models/**/*.py"), *root.glob("models/params/*.toml"),
+             *root.glob("fmus/plant/*.py")]
+    return max(f.stat().st_mtime for f in files)
+
+
+def system(sc: Scenario, fmus: dict[str, Path], fmi_version: int = 2, p=None):
+    """(components, connections, inputs) of the scenario."""
+    from models.parameters import load_params
+
+    p = p or load_params()
+    k = sc.k_internal_n_per_mm
+    switch = sc.feedback and sc.feedback_on_s > 0
+    ctrl_par = {"k_i1_n_per_mm": k, "k_i2_n_per_mm": k, "k_i3_n_per_mm": k,
+                "feedback": sc.feedback and not switch, "redundant": sc.redundant,
+                "integral": sc.integral, "integral_time": sc.integral_time_s}
+    start = sc.start
+    plant_par = {"redundant": sc.redundant, "payload_mass_kg": sc.payload_kg,
+                 "gravity": sc.gravity, "sensor_noise": sc.sensor_noise,
+                 **{f"{n}0_{'m' if i < 3 else 'rad'}": start[i] for i, n in enumerate(POSE)}}
+    comps = [Component("ctrl", fmus[f"fmi{fmi_version}"], p.controller.sample_period, ctrl_par),
+             Component("plant", fmus["plant"], sc.plant_step_ms * 1e-3, plant_par)]
+    cons = [Connection(f"inputs.{n}_target", f"ctrl.{n}_target") for n in POSE]
+    cons += [Connection(f"plant.{n}", f"ctrl.{n}") for n in INTERNAL]
+    cons += [Connection(f"ctrl.{j}_target", f"plant.{j}_target") for j in JOINTS]
+    traj = quintic(sc.start, sc.target, sc.move_time_s)
+    inputs = {f"{n}_target": (lambda t, i=i: traj(t)[i]) for i, n in enumerate(POSE)}
+    if switch:
+        cons.append(Connection("inputs.feedback", "ctrl.feedback"))
+        inputs["feedback"] = lambda t: float(t >= sc.feedback_on_s - 1e-9)
+    return comps, cons, inputs
+
+
+@dataclass(frozen=True)
+class RunResult:
+    name: str
+    out_dir: Path
+    series: np.ndarray
+    metrics: dict
+
+
+def metrics(sc: Scenario, res: np.ndarray, peak_torque: float) -> dict:
+    """The numbers the paper's figures are judged by (see tests/test_scenarios.py)."""
+    t = res["time"]
+    traj = quintic(sc.start, sc.target, sc.move_time_s)
+    target = np.array([traj(x) for x in t])
+    pose = np.column_stack([res[f"plant.{n}"] for n in POSE])
+    f = np.column_stack([res[f"plant.{n}"] for n in INTERNAL])
+    fn = np.linalg.norm(f, axis=1)
+    after = t >= sc.move_time_s - 1e-9
+    early = t <= min(2.0, sc.end_time_s) + 1e-9
+    err = pose - target
+    tau = np.column_stack([res[f"plant.tau_{j}"] for j in JOINTS])
+
+    def rms(x):
+        return float(np.sqrt(np.mean(np.square(x)))) if len(x) else math.nan
+
+    return {
+        "internal_force_rms_after_move_n": rms(fn[after]),
+        "internal_force_peak_n": float(fn.max()),
+        "internal_force_final_n": [float(x) for x in f[-1]],
+        "internal_force_standing_n": float(np.mean(fn[t >= t[-1] - 1.0])),
+        "eta_error_rms_0_2s_deg": math.degrees(rms(err[early, 4])),
+        "position_error_rms_mm": 1e3 * rms(np.linalg.norm(err[:, :3], axis=1)),
+        "angle_error_rms_deg": math.degrees(rms(np.linalg.norm(err[:, 3:], axis=1))),
+        "pose_error_final": [float(x) for x in err[-1]],
+        "peak_torque_nm": float(np.abs(tau).max()),
+        "peak_torque_ratio": float(np.abs(tau).max() / peak_torque),
+        "samples_held": int(np.count_nonzero(res["ctrl.status"] >= 2)),
+    }
+
+
+def _checksum(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _versions() -> dict:
+    import exudyn
+    import fmpy
+    import scipy
+
+    return {"python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "fmpy": fmpy.__version__,
+            "exudyn": exudyn.__version__}
+
+
+def write_run(sc: Scenario, out: Path, res: np.ndarray, fmus, comps, mets, error: str = ""):
+    from fmpy.util import write_csv
+
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "timeseries.csv", res)
+    info = {"scenario": {k: v for k, v in asdict(sc).items()}, "metrics": mets,
+            "error": error, "versions": _versions(),
+            "components": [{"name": c.name, "fmu": str(c.fmu), "step_s": c.step,
+                            "parameters": dict(c.parameters), "sha256": _checksum(c.fmu)}
+                           for c in comps]}
+    (out / "run.json").write_text(json.dumps(info, indent=1, default=float))
+
+
+def run_scenario(sc: Scenario, results: Path = Path("results"), fmus=None, fmi_version: int = 2,
+                 progress: bool | None = None) -> RunResult:
+    """Run one scenario (not a family) and write results/<name>/."""
+    from models.parameters import load_params
+
+    p = load_params()
+    fmus = fmus or ensure_fmus()
+    comps, cons, inputs = system(sc, fmus, fmi_version, p)
+    master = Master(comps, cons, coupling=sc.coupling)
+    out = Path(results) / sc.name
+    try:
+        res = master.run(sc.end_time_s, inputs, RECORD, progress=progress)
+    except CosimError as exc:
+        part = exc.partial if exc.partial is not None else np.zeros(0, dtype=[("time", "f8")])
+        mets = metrics(sc, part, p.actuators.peak_torque) if len(part) > 1 else {}
+        write_run(sc, out, part, fmus, comps, mets, error=str(exc))
+        raise CosimError(f"scenario {sc.name!r} failed: {exc}; what was recorded up to "
+                         f"t = {part['time'][-1] if len(part) else 0:.3f} s is in {out}",
+                         part, exc.time) from exc
+    mets = metrics(sc, res, p.actuators.peak_torque)
+    write_run(sc, out, res, fmus, comps, mets)
+    from .plots import plot_run
+
+    plot_run(sc, res, out / f"{sc.name}.png")
+    return RunResult(sc.name, out, res, mets)
