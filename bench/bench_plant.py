@@ -1,4 +1,5 @@
-"""Real-time factor of the plant alone (not a test): 10 s of motion, sensor compliance on.
+"""Real-time factor of the plant alone (not a test): 10 s of motion, sensor compliance on,
+and the cost of one FMU communication step (fmpy, 20 ms).
 
     /work/venv/bin/python bench/bench_plant.py [internal_step_ms]
 """
@@ -6,6 +7,7 @@
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -31,5 +33,31 @@ def main() -> None:
           f"{wall / (t_end / dt) * 1e3:.2f} ms")
 
 
+def fmu_step_cost(n_steps: int = 100, dt: float = 0.02) -> float:
+    """Wall time [s] of one doStep of the plant FMU in fmpy (targets held)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    from fmus.plant.build import build
+
+    with tempfile.TemporaryDirectory() as tmp:
+        fmu = build(tmp)
+        md = read_model_description(str(fmu))
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="b")
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        wall = time.perf_counter()
+        for k in range(n_steps):
+            slave.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+        wall = time.perf_counter() - wall
+        slave.terminate()
+        slave.freeInstance()
+    return wall / n_steps
+
+
 if __name__ == "__main__":
     main()
+    print(f"plant FMU (fmpy): one 20 ms communication step {fmu_step_cost() * 1e3:.2f} ms")

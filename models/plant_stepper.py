@@ -75,6 +75,10 @@ class PlantStepper:
         self._i_rotor = np.array([mbs.GetNodeODE2Index(n) for n in h.nRotors], dtype=int)
         kt0 = [mbs.GetNodeODE2Index(n) for n in h.nKT]
         self._i_link = np.array([kt0[KT_LEG[k]] + KT_INDEX[k] for k in range(9)], dtype=int)
+        pads = h.plate.nPads
+        self._i_pad = np.array([[mbs.GetNodeODE2Index(n) + c for c in range(3)] for n in pads])
+        self._pad_ref = np.array([mbs.GetNode(n)["referenceCoordinates"] for n in pads])
+        self._driven = np.array(h.driven)
 
     def _init_solver(self) -> None:
         ss = exu.SimulationSettings()
@@ -96,11 +100,19 @@ class PlantStepper:
     def _pre_step(self, mbs, t) -> bool:
         """Called by the solver before every internal step: the sensor filter catches up
         with the state at the step's start, then the drive logic."""
+        sd = self.mbs.systemData
+        x = np.asarray(sd.GetODE2Coordinates())
         if t > self._t_filtered + 0.5 * self.dt:
-            self.signal.filter(self.internal_forces(measured=False), t - self._t_filtered)
+            self.signal.filter(self._reading_from(x), t - self._t_filtered)
             self._t_filtered = t
-        self._update_drives()
+        self._update_drives(x, np.asarray(sd.GetODE2Coordinates_t()))
         return True
+
+    def _reading_from(self, x: np.ndarray) -> np.ndarray:
+        """Calibrated flexure reading (3,) from the coordinate vector (no Exudyn calls)."""
+        a = self._pad_ref + x[self._i_pad]
+        d = a[[1, 2, 2]] - a[[0, 0, 1]]
+        return self.calibration @ (np.sqrt(np.einsum("ij,ij->i", d, d)) - self.h.plate.length0)
 
     # --- inputs -------------------------------------------------------------------------
     def set_targets(self, q_target) -> None:
@@ -125,11 +137,8 @@ class PlantStepper:
         self.mbs.SetLoadParameter(pl.lTorque, "loadVector", list(map(float, w[3:])))
 
     # --- drive logic --------------------------------------------------------------------
-    def _update_drives(self) -> None:
-        sd = self.mbs.systemData
-        x = np.asarray(sd.GetODE2Coordinates())
-        v = np.asarray(sd.GetODE2Coordinates_t())
-        drv = np.array(self.h.driven)
+    def _update_drives(self, x: np.ndarray, v: np.ndarray) -> None:
+        drv = self._driven
         self._update_saturation(x[self._i_rotor], v[self._i_rotor], drv)
         if self.pp.drive.backlash > 0.0:
             self._update_backlash(x[self._i_rotor] - x[self._i_link[drv]])
