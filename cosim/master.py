@@ -35,6 +35,7 @@ import shutil
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from time import perf_counter
 
 import numpy as np
 
@@ -206,6 +207,33 @@ class Slave:
             return bool(self.fmu.getBoolean(vr)[0])
         raise CosimError(f"component {self.name!r}: cannot read {name!r} of type {v.type}")
 
+    def batch(self, names: Sequence[str]) -> list[tuple[str, list[int], list[int]]]:
+        """``names`` grouped by type for one get/set call each: [(kind, vrs, positions)]."""
+        groups: dict[str, tuple[list[int], list[int]]] = {}
+        for pos, name in enumerate(names):
+            v = self.variable(name)
+            kind = _KINDS.get(v.type)
+            if kind is None:
+                raise CosimError(f"component {self.name!r}: variable {name!r} of type {v.type}"
+                                 f" cannot be coupled")
+            vrs, idx = groups.setdefault(kind, ([], []))
+            vrs.append(v.valueReference)
+            idx.append(pos)
+        return [(kind, vrs, idx) for kind, (vrs, idx) in groups.items()]
+
+    def get_batch(self, batch, out: np.ndarray) -> None:
+        two = self.version.startswith("2")
+        for kind, vrs, idx in batch:
+            fun = getattr(self.fmu, _GETTERS[kind][0 if two else 1])
+            out[idx] = fun(vrs)
+
+    def set_batch(self, batch, values) -> None:
+        two = self.version.startswith("2")
+        for kind, vrs, idx in batch:
+            fun = getattr(self.fmu, _SETTERS[kind][0 if two else 1])
+            conv = _CONVERT[kind]
+            fun(vrs, [conv(values[i]) for i in idx])
+
     def do_step(self, t: float, h: float) -> None:
         self._call("doStep", t, self.fmu.doStep, t, h)
 
@@ -221,6 +249,15 @@ class Slave:
             self.fmu.freeInstance()
         finally:
             shutil.rmtree(self.unzip, ignore_errors=True)
+
+
+_KINDS = {"Real": "real", "Float64": "real", "Float32": "real", "Integer": "int",
+          "Int32": "int", "Enumeration": "int", "Boolean": "bool"}
+_GETTERS = {"real": ("getReal", "getFloat64"), "int": ("getInteger", "getInt32"),
+            "bool": ("getBoolean", "getBoolean")}
+_SETTERS = {"real": ("setReal", "setFloat64"), "int": ("setInteger", "setInt32"),
+            "bool": ("setBoolean", "setBoolean")}
+_CONVERT = {"real": float, "int": lambda x: int(round(x)), "bool": bool}
 
 
 def _grid(components: Sequence[Component], t_end: float) -> tuple[float, dict[str, int], int]:
@@ -283,34 +320,54 @@ class Master:
                                  f" given; inputs are {sorted(inputs)}")
         for ref in record:
             _split(ref)
-        rows = np.zeros(n + 1, dtype=[("time", "f8")] + [(r, "f8") for r in record])
+        #: wall seconds spent in each component's doStep, and in the whole run
+        self.timing = {c.name: 0.0 for c in self.components}
+        t_start = perf_counter()
+        data = np.zeros((n + 1, len(record)))
         slaves: dict[str, Slave] = {}
         k = 0
         try:
             for c in self.components:
                 slaves[c.name] = Slave(c, 0.0, t_end)
-            for ref in list(record) + [c.dst for c in self.connections]:
-                comp, var = _split(ref)
-                slaves[comp].variable(var)
-            values = {con.src: self._initial_value(con.src, slaves, inputs)
-                      for con in self.connections}
-            self._record(rows, 0, 0.0, slaves, record)
+            plan = self._plan(slaves, record)
+            values = np.array([self._initial_value(src, slaves, inputs) for src in plan.sources])
+            self._record(plan, slaves, data[0])
             bar = _progress(n, progress, t_end)
             for k in range(n):
-                t = k * h
-                self._macro(t, k, ratios, slaves, values, inputs)
-                self._record(rows, k + 1, (k + 1) * h, slaves, record)
+                self._macro(k * h, k, ratios, slaves, values, inputs, plan)
+                self._record(plan, slaves, data[k + 1])
                 if bar is not None:
                     bar.update(1)
             if bar is not None:
                 bar.close()
+            self.timing["total"] = perf_counter() - t_start
         except CosimError as exc:
-            exc.partial = rows[:k + 1]
+            exc.partial = _structured(data[:k + 1], h, record)
             raise
         finally:
             for s in slaves.values():
                 s.close()
-        return rows
+        return _structured(data, h, record)
+
+    def _plan(self, slaves, record) -> _Plan:
+        """Resolve every coupled and recorded variable once into batched value references."""
+        sources = list(dict.fromkeys(c.src for c in self.connections))
+        index = {src: i for i, src in enumerate(sources)}
+        ins, outs, recs = {}, {}, {}
+        for name, s in slaves.items():
+            into = [c for c in self.connections if _split(c.dst)[0] == name]
+            ins[name] = (s.batch([_split(c.dst)[1] for c in into]),
+                         np.array([index[c.src] for c in into], dtype=int))
+            mine = [src for src in sources if _split(src)[0] == name]
+            outs[name] = (s.batch([_split(src)[1] for src in mine]),
+                          np.array([index[src] for src in mine], dtype=int))
+            cols = [i for i, ref in enumerate(record) if _split(ref)[0] == name]
+            recs[name] = (s.batch([_split(record[i])[1] for i in cols]), np.array(cols, int))
+        for ref in record:
+            if _split(ref)[0] not in slaves:
+                raise ValueError(f"recorded variable {ref!r}: unknown component")
+        signals = [(index[src], _split(src)[1]) for src in sources if _split(src)[0] == INPUTS]
+        return _Plan(sources, ins, outs, recs, signals)
 
     def _initial_value(self, src, slaves, inputs):
         if self.initial == "zero":
@@ -318,31 +375,49 @@ class Master:
         comp, var = _split(src)
         return float(inputs[var](0.0)) if comp == INPUTS else slaves[comp].get(var)
 
-    def _macro(self, t, k, ratios, slaves, values, inputs):
-        due = [c for c in self.components if k % ratios[c.name] == 0]
-        snapshot = dict(values) if self.coupling == "jacobi" else values
-        for con in self.connections:
-            comp, var = _split(con.src)
-            if comp == INPUTS:
-                values[con.src] = float(inputs[var](t))
-        for c in due:
+    def _macro(self, t, k, ratios, slaves, values, inputs, plan):
+        snapshot = values.copy() if self.coupling == "jacobi" else values
+        for i, var in plan.signals:
+            values[i] = inputs[var](t)
+        for c in self.components:
+            if k % ratios[c.name]:
+                continue
             s = slaves[c.name]
-            for con in self.connections:
-                comp, var = _split(con.dst)
-                if comp == c.name:
-                    s.set(var, snapshot[con.src])
+            batch, src = plan.ins[c.name]
+            s.set_batch(batch, snapshot[src])
+            t0 = perf_counter()
             s.do_step(t, c.step)
-            for con in self.connections:
-                comp, var = _split(con.src)
-                if comp == c.name:
-                    values[con.src] = s.get(var)
+            self.timing[c.name] += perf_counter() - t0
+            batch, dst = plan.outs[c.name]
+            if len(dst):
+                got = np.empty(len(dst))
+                s.get_batch(batch, got)
+                values[dst] = got
 
     @staticmethod
-    def _record(rows, i, t, slaves, record):
-        rows["time"][i] = t
-        for ref in record:
-            comp, var = _split(ref)
-            rows[ref][i] = slaves[comp].get(var)
+    def _record(plan, slaves, row):
+        for name, (batch, cols) in plan.recs.items():
+            if len(cols):
+                got = np.empty(len(cols))
+                slaves[name].get_batch(batch, got)
+                row[cols] = got
+
+
+@dataclass(frozen=True)
+class _Plan:
+    sources: list[str]  # connection sources, the order of the values vector
+    ins: dict  # component -> (batch of its inputs, indices into values)
+    outs: dict  # component -> (batch of its coupled outputs, indices into values)
+    recs: dict  # component -> (batch of its recorded variables, columns)
+    signals: list  # (index into values, input signal name)
+
+
+def _structured(data: np.ndarray, h: float, record) -> np.ndarray:
+    rows = np.zeros(len(data), dtype=[("time", "f8")] + [(r, "f8") for r in record])
+    rows["time"] = np.arange(len(data)) * h
+    for j, ref in enumerate(record):
+        rows[ref] = data[:, j]
+    return rows
 
 
 def _progress(n: int, progress: bool | None, t_end: float):
