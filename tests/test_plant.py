@@ -224,3 +224,13 @@ def test_nonredundant_loses_stiffness_about_a2a3_near_the_singularity():
               "linear model without geometric stiffness", rot @ u / 0.002)
     assert comps["near"][0] > 5.0 * comps["far"][0]
     assert comps["near"][0] > 3.0 * comps["near"][1]
+
+
+def test_solver_failure_names_time_and_last_good_state():
+    from models.plant_stepper import PlantSolverError
+    st = PlantStepper(gravity=False)
+    st.step(0.02)
+    st.set_external_wrench([0.0, 0.0, -1e5, 0.0, 0.0, 0.0])  # 100 kN: far beyond the drives
+    with pytest.raises(PlantSolverError, match=r"failed near t = 0\.0\d+ s .*last good state "
+                                               r"\(t = 0\.020000 s\): joints \[deg\]"):
+        st.step(0.1)
