@@ -140,10 +140,11 @@ def classify(series: np.ndarray, settled: float | None = None, osc_swing: float 
     """Class of one channel's response after a disturbance (co-simulation issue criteria).
 
     Deviation from the settled value (default: the last value), relative to the initial
-    deviation: 'oscillatory' if it changes sign at least twice with swings above
-    ``osc_swing``; 'non-oscillatory' if it never swings past the settled value by more
-    than ``overshoot_limit``; 'overshooting' in between; 'unstable' if it grows or is not
-    finite.
+    deviation: 'non-oscillatory' if it never swings past the settled value by more than
+    ``overshoot_limit``; else 'oscillatory' if it changes sign at least twice with swings
+    above ``osc_swing``; else 'overshooting'; 'unstable' if it grows or is not finite.
+    Sensor noise may cross a 5 % band around the settled value now and then: that alone
+    never makes a response oscillatory, since it stays inside the 10 % limit.
     """
     s = np.asarray(series, dtype=float)
     if not np.all(np.isfinite(s)):
@@ -157,12 +158,12 @@ def classify(series: np.ndarray, settled: float | None = None, osc_swing: float 
     tail = np.abs(rel[-max(len(rel) // 5, 1):])
     if tail.max() > 1.0 or abs(rel).max() > 1e3:
         return "unstable"
+    if rel.min() >= -overshoot_limit:
+        return "non-oscillatory"
     side = np.where(rel > osc_swing, 1, np.where(rel < -osc_swing, -1, 0))
     side = side[side != 0]
     changes = int(np.count_nonzero(np.diff(side)))
-    if changes >= 2:
-        return "oscillatory"
-    return "non-oscillatory" if rel.min() >= -overshoot_limit else "overshooting"
+    return "oscillatory" if changes >= 2 else "overshooting"
 
 
 def classify_loop(k_e, k_internal, period, n: int = 200, **servo) -> str:

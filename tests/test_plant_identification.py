@@ -1,50 +1,60 @@
-"""Fig 12 with the identified drive stiffness: the paper's correction law (eq 22-25, 20 ms
-sample) on the plant oscillates at k = 10 N/mm and settles at k = 15 N/mm."""
+"""Fig 12 with the identified plant (plant.toml [signal] filter): the paper's correction law
+(eq 22-25, 20 ms sample, recomputed from the newest reading) on the in-process plant gives
+an oscillatory internal-force response at k = 5 and 10 N/mm, a non-oscillatory one at
+15 N/mm, all bounded. Criteria as in the co-simulation issue (models.loop.classify)."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from models.control import joint_targets
 from models.geometry import nominal_pose
+from models.loop import CLASSES, classify
 from models.parameters import load_params
 from models.plant import internal_stiffness
 from models.plant_params import load_plant_params
 from models.plant_stepper import PlantStepper
 
-#: the servo gain identified together with plant.toml's gear stiffness (see its comment);
-#: kd keeps the damping ratio of the prototype's estimate (0.7 on the rotor inertia)
-KP_IDENTIFIED = 120.0
-P = load_params().replace("servo", kp=KP_IDENTIFIED, kd=1.4 * np.sqrt(KP_IDENTIFIED / 40.0))
+P = load_params()
 PP = load_plant_params()
 
 
-def _loop(k_n_per_mm: float, samples: int = 30) -> np.ndarray:
-    """f_i1 [N] per sample, feedback switched on after 0.4 s of standing internal force."""
+def _loop(k_n_per_mm: float, pp=PP, samples: int = 75) -> np.ndarray:
+    """f_i (samples + 1, 3) [N]: standing internal force, then feedback on from sample 0."""
     pose = nominal_pose(P.geometry)
-    st = PlantStepper(P, PP, payload_mass=1.0)
-    st.step(0.4)
-    out = [st.internal_forces(measured=False)[0]]
+    st = PlantStepper(P, pp, payload_mass=1.0)
+    st.step(0.5)
+    out = [st.internal_forces().copy()]
     for _ in range(samples):
         st.set_targets(joint_targets(P, pose, st.internal_forces(), k_n_per_mm * 1e3,
                                      check_limits=False))
         st.step(P.controller.sample_period)
-        out.append(st.internal_forces(measured=False)[0])
+        out.append(st.internal_forces().copy())
     return np.array(out)
 
 
-def test_identified_internal_stiffness_is_between_10_and_15_n_per_mm():
+def _class(f: np.ndarray) -> str:
+    """Worst class over the channels; settled value = mean of the last 15 samples."""
+    return min((classify(f[:, c], settled=f[-15:, c].mean()) for c in range(3)),
+               key=CLASSES.index)
+
+
+def test_effective_internal_stiffness_is_servo_dominated():
     eig = np.linalg.eigvalsh(internal_stiffness(P, PP)) / 1e3
-    print("K_int eigenvalues [N/mm]", eig)
-    assert 10.0 <= eig.max() <= 15.0
+    assert np.allclose(eig, [4.31, 4.31, 5.21], atol=0.02)  # recorded in plant.toml
 
 
-def test_fig12_k10_oscillates_k15_settles():
-    f10, f15 = _loop(10.0), _loop(15.0)
-    swing10 = np.abs(np.diff(f10[-10:])).mean()  # sample-to-sample swing at the end
-    swing15 = np.abs(np.diff(f15[-10:])).mean()
-    print("k = 10:", np.round(f10[:12], 2), "\nk = 15:", np.round(f15[:12], 2))
-    alternating = np.sign(np.diff(f10[-10:]))
-    assert np.all(alternating[1:] == -alternating[:-1])  # period-2 oscillation
-    assert swing10 > 2.0
-    assert swing15 < 0.2
+@pytest.mark.parametrize("k, expected", [(15.0, "non-oscillatory"), (10.0, "oscillatory"),
+                                         (5.0, "oscillatory")])
+def test_fig12_pattern(k, expected):
+    f = _loop(k)
+    assert _class(f) == expected
+    assert np.abs(f).max() < 3 * np.abs(f[0]).max()  # bounded
+
+
+def test_without_the_measurement_lag_k15_oscillates_too():
+    """The identification is not vacuous: with the amplifier's filter at 2 ms the paper's
+    k = 15 N/mm would oscillate (the law alternates on a lag-free plant)."""
+    fast = PP.replace("signal", filter_time_constant=0.002)
+    assert _class(_loop(15.0, fast)) == "oscillatory"
