@@ -27,6 +27,7 @@ POSE = ("x", "y", "z", "xi", "eta", "zeta")
 JOINTS = ("theta_11", "theta_12", "theta_21", "theta_22", "theta_31", "theta_32",
           "phi_1", "phi_2", "phi_3")
 INTERNAL = ("f_i1", "f_i2", "f_i3")
+WRENCH = ("f_ox", "f_oy", "f_oz", "t_ox", "t_oy", "t_oz")
 RECORD = ([f"plant.{n}" for n in POSE] + [f"plant.{n}" for n in INTERNAL]
           + [f"plant.tau_{j}" for j in JOINTS] + ["ctrl.status"]
           + [f"ctrl.dP_i{i}" for i in (1, 2, 3)])
@@ -75,6 +76,10 @@ def system(sc: Scenario, fmus: dict[str, Path], fmi_version: int = 2, p=None):
     cons += [Connection(f"ctrl.{j}_target", f"plant.{j}_target") for j in JOINTS]
     traj = quintic(sc.start, sc.target, sc.move_time_s)
     inputs = {f"{n}_target": (lambda t, i=i: traj(t)[i]) for i, n in enumerate(POSE)}
+    if any(sc.wrench):
+        for i, n in enumerate(WRENCH):
+            cons.append(Connection(f"inputs.{n}", f"plant.{n}"))
+            inputs[n] = (lambda t, w=sc.wrench[i]: w if t >= sc.wrench_on_s - 1e-9 else 0.0)
     if switch:
         cons.append(Connection("inputs.feedback", "ctrl.feedback"))
         inputs["feedback"] = lambda t: float(t >= sc.feedback_on_s - 1e-9)
@@ -155,6 +160,10 @@ def run_scenario(sc: Scenario, results: Path = Path("results"), fmus=None, fmi_v
     p = load_params()
     fmus = fmus or ensure_fmus()
     comps, cons, inputs = system(sc, fmus, fmi_version, p)
+    for c in comps:  # before anything runs or is written
+        if not Path(c.fmu).is_file():
+            raise CosimError(f"component {c.name!r}: FMU file {c.fmu} does not exist "
+                             f"(python -m cosim build makes them)")
     master = Master(comps, cons, coupling=sc.coupling)
     out = Path(results) / sc.name
     try:

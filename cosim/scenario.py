@@ -21,6 +21,9 @@ A scenario file (``cosim/scenarios/<name>.toml``)::
     target = "nominal"
     move_time_s = 3.0
     end_time_s = 6.0
+    [disturbance]
+    wrench = [0, 0, 0, 0, 0, 0]     # external load step on the plate [N, N m], world axes
+    wrench_on_s = 1.0
     [cosim]
     coupling = "gauss-seidel"
     plant_step_ms = 10.0            # a divisor of the controller's 20 ms sample
@@ -67,6 +70,8 @@ class Scenario:
     end_time_s: float
     coupling: str
     plant_step_ms: float
+    wrench: tuple[float, ...] = (0.0,) * 6
+    wrench_on_s: float = 0.0
     source: str = "<dict>"
     family: tuple[float, ...] = ()  # k values when the file lists several
 
@@ -111,6 +116,8 @@ _SCHEMA = {
                "target": (object, "nominal", None, None, None),
                "move_time_s": (float, 3.0, 0.0, 1e4, None),
                "end_time_s": (float, None, 0.02, 1e4, None)},
+    "disturbance": {"wrench": (list, [0.0] * 6, -1e9, 1e9, None),
+                    "wrench_on_s": (float, 0.0, 0.0, 1e4, None)},
     "cosim": {"coupling": (str, "gauss-seidel", None, None, ("gauss-seidel", "jacobi")),
               "plant_step_ms": (float, 10.0, 0.5, 20.0, None)},
 }
@@ -158,6 +165,11 @@ def scenario_from_dict(data: dict, where: str = "<dict>", p: Params | None = Non
                 value = table[key]
             if kind is object:
                 values[key] = _pose(where, ref, value, p)
+            elif kind is list:
+                if not isinstance(value, list) or len(value) != 6:
+                    raise ScenarioError(f"{where}: {ref} = {value!r} must be a list of 6 "
+                                        f"numbers [f_x, f_y, f_z N, t_x, t_y, t_z N m]")
+                values[key] = tuple(_check(where, ref, v, float, lo, hi) for v in value)
             elif key == "k_internal_n_per_mm" and isinstance(value, list):
                 if not value:
                     raise ScenarioError(f"{where}: {ref} must not be an empty list")

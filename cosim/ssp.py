@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from lxml import etree
 
 from .master import INPUTS, Component, Connection, _split
@@ -46,10 +47,10 @@ def _type_tag(var) -> str:
 def _value_element(parent, value):
     if isinstance(value, bool):
         _sub(parent, "ssv", "Boolean", value=str(value).lower())
-    elif isinstance(value, int):
-        _sub(parent, "ssv", "Integer", value=value)
-    elif isinstance(value, float):
-        _sub(parent, "ssv", "Real", value=repr(value))
+    elif isinstance(value, int | np.integer):
+        _sub(parent, "ssv", "Integer", value=int(value))
+    elif isinstance(value, float | np.floating):
+        _sub(parent, "ssv", "Real", value=repr(float(value)))
     else:
         _sub(parent, "ssv", "String", value=value)
 
@@ -171,10 +172,19 @@ def read_ssp(path: Path, extract_to: Path | None = None) -> SspSystem:
 
 
 def ssp_parameter_set(path: Path):
-    """The package's ParameterSet as fmpy's SSP simulation takes it (``parameter_set=``)."""
+    """The package's ParameterSet as fmpy's SSP simulation takes it (``parameter_set=``).
+
+    Values are converted to their types: fmpy's ``set_value`` turns a Boolean into
+    ``value != 0.0``, which is true for every string, so "false" would arrive as true.
+    """
     from fmpy.ssp.ssd import read_ssd
 
-    return read_ssd(str(path)).system.parameterBindings[0].parameterValues[0]
+    pset = read_ssd(str(path)).system.parameterBindings[0].parameterValues[0]
+    conv = {"Real": float, "Integer": int,
+            "Boolean": lambda v: str(v).strip().lower() in ("true", "1")}
+    for par in pset.parameters:
+        par.value = conv.get(par.type, str)(par.value)
+    return pset
 
 
 def cleanup(system: SspSystem) -> None:

@@ -1,0 +1,65 @@
+"""The same scenario without FMUs: the Python plant (PlantStepper) and the Python reference of
+the control law (models.control), stepped with the master's Gauss-Seidel timing.
+
+It is the cross-check of the FMU path (the C controller and the pythonfmu plant): both must
+give the same series. Only what the scenarios use is mirrored: proportional law with the
+controller FMU's default correction bound, feedback switching, external-load steps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models.control import joint_targets
+from models.parameters import load_params
+from models.plant_params import load_plant_params
+from models.plant_stepper import PlantStepper
+
+from .run import INTERNAL, JOINTS, POSE, RECORD
+from .scenario import Scenario, quintic
+
+#: the controller FMU's default max_correction [m] (fmus/controller/variables.py)
+MAX_CORRECTION = 3e-3
+
+
+def run_inprocess(sc: Scenario) -> np.ndarray:
+    """Series with the plant columns of :data:`cosim.run.RECORD` (no controller columns)."""
+    if sc.coupling != "gauss-seidel" or sc.integral:
+        raise ValueError("the in-process reference mirrors Gauss-Seidel, proportional runs only")
+    p, pp = load_params(), load_plant_params()
+    st = PlantStepper(p, pp, redundant=sc.redundant, pose=np.array(sc.start),
+                      payload_mass=sc.payload_kg, gravity=sc.gravity, solver_callback=False)
+    if not sc.sensor_noise:
+        raise ValueError("set sensor noise in plant.toml; the in-process run uses the files")
+    traj = quintic(sc.start, sc.target, sc.move_time_s)
+    h = sc.plant_step_ms * 1e-3
+    ratio = round(p.controller.sample_period / h)
+    n = round(sc.end_time_s / h)
+    cols = [r for r in RECORD if r.startswith("plant.")]
+    out = np.zeros(n + 1, dtype=[("time", "f8")] + [(c, "f8") for c in cols])
+    k_si = sc.k_internal_n_per_mm * 1e3
+    q = joint_targets(p, traj(0.0), np.zeros(3), k_si, feedback=False, check_limits=False)
+    st.set_targets(q)
+    _row(out, 0, 0.0, st)
+    for k in range(n):
+        t = k * h
+        if k % ratio == 0:
+            on = sc.feedback and t >= sc.feedback_on_s - 1e-9
+            q = joint_targets(p, traj(t), st.internal_forces(), k_si, feedback=on,
+                              max_correction=MAX_CORRECTION, check_limits=False)
+        st.set_targets(q)
+        st.set_external_wrench(np.array(sc.wrench) if any(sc.wrench) and
+                               t >= sc.wrench_on_s - 1e-9 else np.zeros(6))
+        st.step(h)
+        _row(out, k + 1, (k + 1) * h, st)
+    return out
+
+
+def _row(out, i, t, st: PlantStepper) -> None:
+    out["time"][i] = t
+    for name, v in zip(POSE, st.pose(), strict=True):
+        out[f"plant.{name}"][i] = v
+    for name, v in zip(INTERNAL, st.internal_forces(), strict=True):
+        out[f"plant.{name}"][i] = v
+    for name, v in zip(JOINTS, st.joint_torques(), strict=True):
+        out[f"plant.tau_{name}"][i] = v

@@ -1,0 +1,151 @@
+"""The paper's experiments through the FMUs, as numbers (co-simulation issue)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.util import read_csv
+
+from cosim.inprocess import run_inprocess
+from cosim.master import CosimError, Master
+from cosim.run import ensure_fmus, run_scenario, system
+from cosim.scenario import load_scenario, scenario_from_dict
+from cosim.ssp import cleanup, read_ssp, ssp_parameter_set, write_ssp
+from cosim.summary import fig12_classes, worst
+from models.parameters import load_params
+from models.plant import internal_stiffness
+from models.plant_params import load_plant_params
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    return ensure_fmus()
+
+
+@pytest.fixture(scope="module")
+def paper(fmus, tmp_path_factory):
+    out = tmp_path_factory.mktemp("results")
+    runs = {}
+    for name in ("fig13a", "fig13b", "fig13c", "fig13c_integral", "fig12", "payload"):
+        for sc in load_scenario(name).variants():
+            runs[sc.name] = (sc, run_scenario(sc, out, fmus, progress=False))
+    return runs
+
+
+def _m(paper, name):
+    return paper[name][1].metrics
+
+
+def test_fig13b_leaves_a_standing_internal_force_from_the_actuator_errors(paper):
+    noise = load_plant_params().signal.noise_std
+    assert _m(paper, "fig13b")["internal_force_rms_after_move_n"] > 50 * noise
+
+
+def test_fig13c_proportional_law_reduces_it_as_the_loop_analysis_predicts(paper):
+    """The paper's law leaves (I + K_int / k)^-1 of the standing force: with the plant's
+    servo-dominated K_int (4.3-5.2 N/mm) and k = 15 N/mm about 75 %, far from the 25 % the
+    issue asks. Reaching it would need k below ~2 N/mm, where Fig 12's loop oscillates."""
+    b, c = paper["fig13b"][1].series, paper["fig13c"][1].series
+    f0 = np.array([b[f"plant.f_i{i}"][-50:].mean() for i in (1, 2, 3)])
+    fc = np.array([c[f"plant.f_i{i}"][-50:].mean() for i in (1, 2, 3)])
+    k_int = internal_stiffness(load_params(), load_plant_params())
+    predicted = np.linalg.solve(np.eye(3) + k_int / 15e3, f0)
+    assert np.abs(fc - predicted).max() < 0.1 * np.abs(f0).max()
+    ratio = (_m(paper, "fig13c")["internal_force_rms_after_move_n"]
+             / _m(paper, "fig13b")["internal_force_rms_after_move_n"])
+    assert 0.6 < ratio < 0.9
+
+
+def test_fig13c_integral_extension_reaches_the_25_percent(paper):
+    ratio = (_m(paper, "fig13c_integral")["internal_force_rms_after_move_n"]
+             / _m(paper, "fig13b")["internal_force_rms_after_move_n"])
+    assert ratio <= 0.25
+
+
+@pytest.mark.parametrize("run", ["fig13c", "fig13c_integral"])
+def test_feedback_tracks_the_pose_as_well_as_without(paper, run):
+    b, c = _m(paper, "fig13b"), _m(paper, run)
+    assert c["position_error_rms_mm"] <= 1.3 * b["position_error_rms_mm"]
+    assert c["angle_error_rms_deg"] <= 1.3 * b["angle_error_rms_deg"]
+
+
+def test_fig13a_nonredundant_does_not_follow_out_of_the_singular_region(paper):
+    a, c = _m(paper, "fig13a"), _m(paper, "fig13c")
+    assert a["eta_error_rms_0_2s_deg"] >= 5 * c["eta_error_rms_0_2s_deg"]
+
+
+def test_fig12_oscillatory_at_5_and_10_not_at_15(paper):
+    got = {k: worst(fig12_classes(*[paper[f"fig12_k{k}"][0], paper[f"fig12_k{k}"][1].series]))
+           for k in (15, 10, 5)}
+    assert got == {15: "non-oscillatory", 10: "oscillatory", 5: "oscillatory"}
+    for k in (15, 10, 5):  # bounded
+        f = paper[f"fig12_k{k}"][1].series["plant.f_i1"]
+        assert np.abs(f).max() < 3 * np.abs(f[:25]).max() + 1.0
+
+
+def test_payload_2_5_kg_is_stable_at_k15(paper):
+    m = _m(paper, "payload")
+    assert m["samples_held"] == 0  # the gear torque touches the 1.3 N m peak near the start
+    assert np.linalg.norm(m["pose_error_final"][:3]) < 0.01
+    f = np.column_stack([paper["payload"][1].series[f"plant.f_i{i}"] for i in (1, 2, 3)])
+    assert np.all(np.isfinite(f)) and np.abs(f[-50:] - f[-50:].mean(axis=0)).max() < 0.5
+
+
+def test_results_folder_is_complete(paper):
+    out = paper["fig13c"][1].out_dir
+    res = read_csv(out / "timeseries.csv")
+    assert "plant.f_i1" in res.dtype.names and len(res) == 601
+    import json
+
+    info = json.loads((out / "run.json").read_text())
+    assert len(info["components"][0]["sha256"]) == 64 and "exudyn" in info["versions"]
+    assert (out / "fig13c.png").stat().st_size > 10_000
+
+
+def test_same_result_in_process_and_through_the_fmus(fmus, tmp_path):
+    sc = dataclasses.replace(load_scenario("fig13c"), end_time_s=1.0, move_time_s=1.0)
+    ours = run_inprocess(sc)
+    fmu = run_scenario(sc, tmp_path, fmus, progress=False).series
+    for col in ours.dtype.names:
+        assert np.abs(ours[col] - fmu[col]).max() < 1e-9, col
+
+
+def test_master_equals_fmpy_ssp_simulation_on_the_package(fmus, tmp_path):
+    sc = dataclasses.replace(load_scenario("fig13b"), end_time_s=0.4, move_time_s=0.4,
+                             plant_step_ms=20.0, coupling="jacobi")
+    comps, cons, inputs = system(sc, fmus)
+    path = write_ssp(tmp_path / "fig13b.ssp", "fig13b", comps, cons, "jacobi", sc.end_time_s)
+    n, h = 20, 0.02
+    theirs = simulate_ssp(str(path), stop_time=n * h - h / 2, step_size=h,
+                          parameter_set=ssp_parameter_set(path), input=inputs)
+    back = read_ssp(path)
+    cols = ["plant.f_i1", "plant.f_i2", "plant.f_i3", "ctrl.theta_11_target",
+            "ctrl.phi_3_target"]
+    try:
+        ours = Master(back.components, back.connections, "jacobi", initial="zero").run(
+            n * h, inputs, cols)
+    finally:
+        cleanup(back)
+    assert len(theirs) == n
+    for col in cols:
+        assert np.abs(theirs[col] - ours[col][1:]).max() < 1e-9, col
+    assert np.ptp(ours["ctrl.theta_11_target"]) > 1e-3  # the system really moved
+
+
+def test_a_plant_failure_stops_with_the_time_and_keeps_the_record(fmus, tmp_path):
+    sc = scenario_from_dict({"name": "fault", "controller": {"k_internal_n_per_mm": 15.0},
+                             "motion": {"end_time_s": 1.0, "move_time_s": 0.0},
+                             "disturbance": {"wrench": [0, 0, -1e7, 0, 0, 0],
+                                             "wrench_on_s": 0.3}})
+    with pytest.raises(CosimError, match=r"component 'plant' at t = 0.3 s: doStep failed.*"
+                                         r"Exudyn implicit solver failed near t = 0\.30"):
+        run_scenario(sc, tmp_path, fmus, progress=False)
+    rec = read_csv(tmp_path / "fault" / "timeseries.csv")
+    assert rec["time"][-1] == pytest.approx(0.3) and len(rec) == 31
+
+
+def test_a_missing_fmu_is_refused_before_anything_runs(fmus, tmp_path):
+    sc = load_scenario("fig13c")
+    with pytest.raises(CosimError, match="FMU file .*nowhere.fmu does not exist"):
+        run_scenario(sc, tmp_path, {**fmus, "plant": tmp_path / "nowhere.fmu"}, progress=False)
