@@ -88,6 +88,11 @@ def main(argv: list[str] | None = None) -> int:
                             args.workers, not args.no_progress)
             print(f"{res.computed} points run ({res.failed} failed), {res.finished} of "
                   f"{len(st.points)} finished -> {res.table}")
+            if len(st.grid_axes) == 2:
+                from .study_plots import predicted_by_analysis, stability_map
+
+                x, y = st.grid_axes[1], st.grid_axes[0]
+                print(stability_map(st, res.table.parent, x, y, predicted_by_analysis(x, y)))
     except (ScenarioError, StudyError, CosimError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -60,6 +60,7 @@ class Component:
     fmu: Path
     step: float
     parameters: Mapping[str, float | int | bool | str] = field(default_factory=dict)
+    unpacked: Path | None = None  # an already extracted copy of the FMU, kept after the run
 
 
 @dataclass(frozen=True)
@@ -93,7 +94,8 @@ class Slave:
         self.version = self.md.fmiVersion
         self.fatal = False
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.unzip = extract(str(path))
+        self.keep_unzip = comp.unpacked is not None
+        self.unzip = str(comp.unpacked) if self.keep_unzip else extract(str(path))
         kwargs = dict(guid=self.md.guid, unzipDirectory=self.unzip,
                       modelIdentifier=self.md.coSimulation.modelIdentifier,
                       instanceName=comp.name)
@@ -239,7 +241,7 @@ class Slave:
 
     def close(self) -> None:
         if self.fatal:
-            shutil.rmtree(self.unzip, ignore_errors=True)
+            self._remove_unzip()
             return
         try:
             self.fmu.terminate()
@@ -248,6 +250,10 @@ class Slave:
         try:
             self.fmu.freeInstance()
         finally:
+            self._remove_unzip()
+
+    def _remove_unzip(self) -> None:
+        if not self.keep_unzip:
             shutil.rmtree(self.unzip, ignore_errors=True)
 
 

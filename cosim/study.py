@@ -28,13 +28,15 @@ import math
 import tomllib
 import traceback
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-#: runner name -> "module:function" taking a parameter dict, returning (metrics, series)
-RUNNERS = {"loop-model": "cosim.study:run_loop_point"}
+#: runner name -> "module:function" taking a parameter dict (and, for runners that need
+#: FMUs, the shipped FMU files), returning (metrics, series)
+RUNNERS = {"loop-model": "cosim.study:run_loop_point", "cosim": "cosim.study:run_cosim_point"}
+NEEDS_FMUS = {"cosim"}
 
 _TOP_KEYS = {"name", "runner", "fixed", "grid", "points", "description"}
 
@@ -50,7 +52,7 @@ class Study:
     points: list[dict]
     source: str = "<dict>"
     description: str = ""
-    meta: dict = field(default_factory=dict)
+    grid_axes: tuple[str, ...] = ()
 
     def key(self, point: dict) -> str:
         blob = json.dumps({"runner": self.runner, "params": point}, sort_keys=True)
@@ -86,7 +88,8 @@ def study_from_dict(data: dict, where: str = "<dict>") -> Study:
         points.append(dict(fixed, **p))
     if not points:
         raise StudyError(f"{where}: the study has no points (give 'grid' or 'points')")
-    return Study(data["name"], data["runner"], points, where, data.get("description", ""))
+    return Study(data["name"], data["runner"], points, where, data.get("description", ""),
+                 tuple(grid))
 
 
 def load_study(path: str | Path) -> Study:
@@ -107,16 +110,17 @@ def _resolve(runner: str) -> Callable:
     return getattr(importlib.import_module(module), fun)
 
 
-def execute_point(runner: str, key: str, point: dict) -> dict:
+def execute_point(runner: str, key: str, point: dict, fmus: dict | None = None) -> dict:
     """Run one point (on a worker); never raises: a failure comes back as a record."""
     import time
 
     t0 = time.perf_counter()
     try:
-        metrics, series = _resolve(runner)(point)
+        fun = _resolve(runner)
+        metrics, series = fun(point, fmus) if runner in NEEDS_FMUS else fun(point)
         status, error = "ok", ""
     except Exception as exc:  # noqa: BLE001 - the study records every failure and goes on
-        metrics, series = {}, {}
+        metrics, series = {"stability_class": "failed"}, {}
         status = "failed"
         error = f"{type(exc).__name__}: {exc}\n" + traceback.format_exc(limit=3)
     return {"key": key, "params": point, "status": status, "error": error,
@@ -191,8 +195,15 @@ def _run_on_dask(runner, todo, pts, scheduler, n_workers, progress):
         bar = tqdm(total=len(todo), desc="study", unit="point")
     failed = 0
     try:
-        futures = [client.submit(execute_point, runner, key, p, key=f"point-{key}", pure=False)
-                   for key, p in todo]
+        shipped = None
+        if runner in NEEDS_FMUS:  # built once here, sent once to every worker as bytes
+            from .run import ensure_fmus
+
+            blobs = {name: (Path(path).name, Path(path).read_bytes())
+                     for name, path in ensure_fmus().items()}
+            shipped = client.scatter(blobs, broadcast=True)
+        futures = [client.submit(execute_point, runner, key, p, shipped, key=f"point-{key}",
+                                 pure=False) for key, p in todo]
         for fut in as_completed(futures):
             rec = fut.result()
             failed += rec["status"] != "ok"
@@ -287,3 +298,114 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
 
 def studies_in(folder: str | Path) -> Iterable[Path]:
     return sorted(Path(folder).glob("*.toml"))
+
+
+_WORKER_FMUS: dict[str, tuple[Path, Path]] = {}
+
+
+def worker_fmus(blobs: dict) -> dict[str, tuple[Path, Path]]:
+    """The shipped FMUs written and unpacked once per worker process: name -> (file, dir)."""
+    import os
+    import tempfile
+
+    from fmpy import extract
+
+    out = {}
+    for name, (fname, data) in blobs.items():
+        digest = hashlib.sha256(data).hexdigest()[:16]
+        if digest not in _WORKER_FMUS:
+            root = Path(tempfile.gettempdir()) / f"pm-cosim-worker-{os.getpid()}" / digest
+            root.mkdir(parents=True, exist_ok=True)
+            fmu = root / fname
+            fmu.write_bytes(data)
+            _WORKER_FMUS[digest] = (fmu, Path(extract(str(fmu), unzipdir=str(root / "x"))))
+        out[name] = _WORKER_FMUS[digest]
+    return out
+
+
+#: study parameters of the cosim runner: scenario fields, and FMU parameters by component
+_SCENARIO_KEYS = {"k_internal_n_per_mm", "payload_kg", "coupling", "plant_step_ms",
+                  "feedback", "integral", "integral_time_s", "feedback_on_s", "end_time_s",
+                  "sensor_noise", "redundant"}
+_PLANT_KEYS = {"slit_stiffness_n_per_mm", "kp_nm_per_rad", "kd_nms_per_rad",
+               "gear_stiffness_nm_per_rad", "backlash_deg", "offset_std_deg"}
+_CTRL_KEYS = {"sample_period_s": "sample_period", "max_correction_m": "max_correction"}
+
+
+def run_cosim_point(params: dict, fmus: dict | None = None) -> tuple[dict, dict]:
+    """One co-simulation of a scenario with parameters overridden (see the _KEYS above).
+
+    Metrics are taken on the internal force after the disturbance (the feedback switched on
+    at ``feedback_on_s``, as in fig12), on the pose and on the joint torques.
+    """
+    import dataclasses
+
+    from .master import Master
+    from .run import RECORD, ensure_fmus, system
+    from .scenario import load_scenario
+
+    allowed = {"scenario"} | _SCENARIO_KEYS | _PLANT_KEYS | set(_CTRL_KEYS)
+    extra = sorted(set(params) - allowed)
+    if extra:
+        raise StudyError(f"cosim: unknown parameter(s) {extra}; allowed {sorted(allowed)}")
+    sc = load_scenario(params.get("scenario", "fig12")).variants()[0]
+    sc = dataclasses.replace(sc, **{k: v for k, v in params.items() if k in _SCENARIO_KEYS})
+    if fmus is not None:
+        unpacked = worker_fmus(fmus)
+        paths = {n: f for n, (f, _) in unpacked.items()}
+    else:
+        unpacked, paths = {}, ensure_fmus()
+    comps, cons, inputs = system(sc, paths)
+    plant_par = {k: params[k] for k in _PLANT_KEYS if k in params}
+    ctrl_par = {v: params[k] for k, v in _CTRL_KEYS.items() if k in params}
+    if "sample_period_s" in params:
+        comps[0] = dataclasses.replace(comps[0], step=params["sample_period_s"])
+    comps = [dataclasses.replace(
+        c, parameters={**c.parameters, **(plant_par if c.name == "plant" else ctrl_par)},
+        unpacked=unpacked.get("plant" if c.name == "plant" else "fmi2", (None, None))[1])
+        for c in comps]
+    res = Master(comps, cons, coupling=sc.coupling).run(sc.end_time_s, inputs, RECORD,
+                                                       progress=False)
+    return point_metrics(sc, res), {c: res[c] for c in res.dtype.names}
+
+
+def point_metrics(sc, res) -> dict:
+    """The study metrics of one run (see the module doc of the studies issue)."""
+    from models.loop import CLASSES, classify
+    from models.parameters import load_params
+
+    from .run import INTERNAL, JOINTS, metrics
+
+    base = metrics(sc, res, load_params().actuators.peak_torque)
+    t = res["time"]
+    after = t >= sc.feedback_on_s - 1e-9
+    f = np.column_stack([res[f"plant.{n}"][after] for n in INTERNAL])
+    settled = f[len(f) * 3 // 4:].mean(axis=0)
+    dev = f - settled
+    d0 = dev[0]
+    cls, counts, sizes, settle = [], [], [], []
+    for c in range(3):
+        if abs(d0[c]) < 1e-9:
+            continue
+        rel = dev[:, c] / d0[c]
+        cls.append(classify(f[:, c], settled=settled[c]))
+        side = np.sign(rel) * (np.abs(rel) > 0.05)
+        side = side[side != 0]
+        counts.append(int(np.count_nonzero(np.diff(side))))
+        sizes.append(float(max(0.0, -rel.min())))
+        outside = np.nonzero(np.abs(rel) > 0.05)[0]
+        settle.append(float(t[after][outside[-1]] - t[after][0]) if len(outside) else 0.0)
+    fn = np.linalg.norm(f, axis=1)
+    tau = np.column_stack([res[f"plant.tau_{j}"] for j in JOINTS])
+    return {
+        "stability_class": min(cls, key=CLASSES.index) if cls else "no disturbance",
+        "peak_internal_force_n": float(fn.max()),
+        "rms_internal_force_n": float(np.sqrt(np.mean(fn ** 2))),
+        "steady_internal_force_n": float(np.linalg.norm(settled)),
+        "overshoot_count": max(counts) if counts else 0,
+        "overshoot_size": max(sizes) if sizes else 0.0,
+        "settling_time_s": max(settle) if settle else 0.0,
+        "position_error_rms_mm": base["position_error_rms_mm"],
+        "angle_error_rms_deg": base["angle_error_rms_deg"],
+        "peak_torque_ratio": float(np.abs(tau).max() / load_params().actuators.peak_torque),
+    }

@@ -45,13 +45,22 @@ def stability_map(study: Study, out_dir, x: str, y: str, predicted=None,
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     for j, i in zip(*np.nonzero(grid != ""), strict=True):
         ax.scatter(i, j, s=600, marker="s", color=_COLOURS[grid[j, i]])
-    if predicted is not None:
-        fx = np.linspace(0, len(xs) - 1, 120)
-        fy = np.linspace(0, len(ys) - 1, 120)
-        vx, vy = np.interp(fx, range(len(xs)), xs), np.interp(fy, range(len(ys)), ys)
-        pc = predicted_classes(vx, vy, predicted)
-        ax.contour(fx, fy, pc, levels=[0.5, 1.5, 2.5], colors=["k", "k", "k"],
-                   linestyles=["-", "--", ":"], linewidths=1.6)
+    drawn = []
+    if predicted is not None:  # per grid row, where the predicted class changes along x
+        fine = np.linspace(xs[0], xs[-1], 81)
+        pc = predicted_classes(fine, ys, predicted)
+        for level, ls, lab in ((0.5, "-", "stability limit"), (1.5, "--", "oscillation onset"),
+                               (2.5, ":", "overshoot onset")):
+            pts = []
+            for j in range(len(ys)):
+                above = np.nonzero(pc[j] > level)[0]
+                if len(above) and above[0] > 0:
+                    xb = 0.5 * (fine[above[0] - 1] + fine[above[0]])
+                    pts.append((np.interp(xb, xs, np.arange(len(xs))), j))
+            if pts:
+                px, py = zip(*pts, strict=True)
+                ax.plot(px, py, "k", ls=ls, lw=1.8, marker="|", ms=14)
+                drawn.append((ls, lab))
     ax.set_xlim(-0.5, len(xs) - 0.5)
     ax.set_ylim(-0.5, len(ys) - 0.5)
     ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
@@ -63,8 +72,7 @@ def stability_map(study: Study, out_dir, x: str, y: str, predicted=None,
         from matplotlib.lines import Line2D
 
         handles += [Line2D([], [], color="k", ls=ls, label=f"predicted: {lab}")
-                    for ls, lab in (("-", "stability limit"), ("--", "oscillation onset"),
-                                    (":", "overshoot onset"))]
+                    for ls, lab in drawn]
     ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(title or f"study {study.name}: stability class")
     fig.tight_layout()
@@ -72,3 +80,22 @@ def stability_map(study: Study, out_dir, x: str, y: str, predicted=None,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def predicted_by_analysis(x: str, y: str):
+    """``predicted(x, y)`` from :mod:`cosim.analysis` when the axes are k_i and the slit
+    stiffness (either order); None otherwise."""
+    import functools
+
+    from .analysis import identify, predict_class
+
+    axes = {"k_internal_n_per_mm", "slit_stiffness_n_per_mm"}
+    if {x, y} != axes:
+        return None
+    ident = functools.lru_cache(None)(identify)
+
+    def fun(xv, yv):
+        k, slit = (xv, yv) if x == "k_internal_n_per_mm" else (yv, xv)
+        return predict_class(ident(float(slit)), float(k) * 1e3)
+
+    return fun

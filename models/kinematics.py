@@ -305,21 +305,39 @@ def forward_kinematics(p: Params, joints, guess=None, tol: float = 1e-13,
 
     ``joints`` has 9 entries (redundant: all driven; Gauss-Newton on 9 equations, 6 unknowns)
     or 6 (non-redundant: the motors; the passive swings become unknowns, square Newton).
-    ``guess`` is a pose (6,); default: the closed-form leg solution (9 joints) or the nominal
-    pose (6 joints). Raises ForwardKinematicsError if Newton does not converge or the
-    joints do not close the loops (residual above ``max_residual``).
+    ``guess`` is a pose (6,). Default: the closed-form leg solution (9 joints); for 6 joints
+    a continuation from the nominal pose (the motors moved from their nominal angles to
+    ``joints`` in steps of at most 0.05 rad, each solved from the last), which stays on the
+    nominal assembly mode where a single Newton solve from far away may jump to another.
+    Raises ForwardKinematicsError if Newton does not converge or the joints do not close
+    the loops (residual above ``max_residual``).
     """
     joints = np.asarray(joints, dtype=float)
     if joints.shape not in ((9,), (6,)) or not np.all(np.isfinite(joints)):
         raise ValueError(f"joints must be 9 (redundant) or 6 (motors) finite angles, "
                          f"got {joints!r}")
-    redundant = joints.shape == (9,)
-    if guess is None:
-        guess = pose_from_points(p, leg_points(p, joints)) if redundant \
-            else nominal_pose(p.geometry)
-    pose = _check_pose(guess).copy()
-    q = joints.copy() if redundant else np.concatenate(
-        [joints, inverse_kinematics(p, pose, check_limits=False)[SWINGS]])
+    if joints.shape == (9,):
+        start = pose_from_points(p, leg_points(p, joints)) if guess is None else guess
+        return _newton(p, joints, _check_pose(start).copy(), joints.copy(), True, tol,
+                       max_iter, max_residual)
+    if guess is not None:
+        pose = _check_pose(guess).copy()
+        q = np.concatenate([joints, inverse_kinematics(p, pose, check_limits=False)[SWINGS]])
+        return _newton(p, joints, pose, q, False, tol, max_iter, max_residual)
+    pose = nominal_pose(p.geometry)
+    q = inverse_kinematics(p, pose, check_limits=False)
+    q_nom = q[MOTORS].copy()
+    steps = max(1, int(np.ceil(np.max(np.abs(joints - q_nom)) / 0.05)))
+    for s in np.arange(1, steps + 1) / steps:
+        res = _newton(p, q_nom + s * (joints - q_nom), pose, q, False,
+                      tol if s == 1.0 else 1e-10, max_iter, max_residual)
+        pose, q = res.pose, res.joints
+    return res
+
+
+def _newton(p: Params, joints, pose, q, redundant: bool, tol, max_iter, max_residual):
+    """Damped Newton from (pose, q); q's swings are unknowns unless ``redundant``."""
+    q[MOTORS] = joints[MOTORS]
     step = np.inf
     f = loop_residual(p, pose, q)
     for it in range(1, max_iter + 1):

@@ -40,28 +40,28 @@ from scipy.linalg import expm
 CLASSES = ("unstable", "oscillatory", "overshooting", "non-oscillatory")
 
 
-def servo_discrete(period: float, tau: float | None = None, omega: float | None = None,
-                   zeta: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, C) of one channel's servo sampled with zero-order hold over ``period`` [s].
-
-    First order ``tau y' = u - y`` [s], or second order
-    ``y'' + 2 zeta omega y' + omega^2 y = omega^2 u`` [rad/s]; neither: an ideal servo.
-    """
+def servo_continuous(tau: float | None = None, omega: float | None = None,
+                     zeta: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) of one channel's servo: first order ``tau y' = u - y`` [s], or second order
+    ``y'' + 2 zeta omega y' + omega^2 y = omega^2 u`` [rad/s]; neither: ideal (a first order
+    far faster than any sample: the command is reached within the sample)."""
+    if tau is None and omega is None:
+        tau = 1e-9
     if tau is not None:
         if not tau > 0:
             raise ValueError(f"servo lag tau must be positive [s], got {tau}")
-        a = np.array([[-1.0 / tau]])
-        b = np.array([[1.0 / tau]])
-        c = np.array([[1.0]])
-    elif omega is not None:
-        if not (omega > 0 and zeta is not None and zeta >= 0):
-            raise ValueError(f"second-order servo needs omega > 0 and zeta >= 0, got "
-                             f"omega={omega}, zeta={zeta}")
-        a = np.array([[0.0, 1.0], [-omega ** 2, -2 * zeta * omega]])
-        b = np.array([[0.0], [omega ** 2]])
-        c = np.array([[1.0, 0.0]])
-    else:  # ideal: reaches the command within the sample
-        return np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1))
+        return np.array([[-1.0 / tau]]), np.array([[1.0 / tau]]), np.array([[1.0]])
+    if not (omega > 0 and zeta is not None and zeta >= 0):
+        raise ValueError(f"second-order servo needs omega > 0 and zeta >= 0, got "
+                         f"omega={omega}, zeta={zeta}")
+    return (np.array([[0.0, 1.0], [-omega ** 2, -2 * zeta * omega]]),
+            np.array([[0.0], [omega ** 2]]), np.array([[1.0, 0.0]]))
+
+
+def servo_discrete(period: float, tau: float | None = None, omega: float | None = None,
+                   zeta: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) of :func:`servo_continuous` sampled with zero-order hold over ``period``."""
+    a, b, c = servo_continuous(tau, omega, zeta)
     n = a.shape[0]
     m = expm(np.block([[a, b], [np.zeros((1, n + 1))]]) * period)
     return m[:n, :n], m[:n, n:], c
@@ -69,64 +69,89 @@ def servo_discrete(period: float, tau: float | None = None, omega: float | None 
 
 @dataclass(frozen=True)
 class Loop:
-    """x_{n+1} = Phi x_n + Gam f_0, f_n = F x_n + f_0 (3 channels)."""
+    """x_{n+1} = Phi x_n + Gam f_0; measured f_n = F x_n + D f_0 (3 channels)."""
 
     phi: np.ndarray
     gam: np.ndarray
     f_out: np.ndarray
+    f_feed: np.ndarray
 
     @property
     def spectral_radius(self) -> float:
         return float(max(abs(np.linalg.eigvals(self.phi))))
 
     def response(self, f0: np.ndarray, n: int, x0: np.ndarray | None = None) -> np.ndarray:
-        """Internal forces f_0..f_{n-1} (n, 3) from rest (or ``x0``) under standing f_0."""
+        """Measured internal forces f_0..f_{n-1} (n, 3) from rest (or ``x0``) under f_0."""
         x = np.zeros(self.phi.shape[0]) if x0 is None else x0
         out = np.empty((n, 3))
         for i in range(n):
-            out[i] = self.f_out @ x + f0
+            out[i] = self.f_out @ x + self.f_feed @ f0
             x = self.phi @ x + self.gam @ f0
         return out
 
 
+def _plant(k_e, period, servo: dict, sensor_tau: float):
+    """Servo + optional sensor low-pass, sampled: (Ad, Bu, Bf, Cm, Dm)."""
+    a1, b1, c1 = servo_continuous(**servo)
+    i3 = np.eye(3)
+    a_s, b_s, c_s = np.kron(i3, a1), np.kron(i3, b1), np.kron(i3, c1)
+    ns, nf = a_s.shape[0], (3 if sensor_tau else 0)
+    n = ns + nf
+    ac, bu, bf = np.zeros((n, n)), np.zeros((n, 3)), np.zeros((n, 3))
+    ac[:ns, :ns], bu[:ns] = a_s, b_s
+    if nf:  # tau_f f_m' = f - f_m with f = f0 - K_e y
+        ac[ns:, :ns] = -k_e @ c_s / sensor_tau
+        ac[ns:, ns:] = -i3 / sensor_tau
+        bf[ns:] = i3 / sensor_tau
+    m = expm(np.block([[ac, bu, bf], [np.zeros((6, n + 6))]]) * period)
+    cm, dm = np.zeros((3, n)), np.zeros((3, 3))
+    if nf:
+        cm[:, ns:] = i3
+    else:
+        cm[:, :ns], dm = -k_e @ c_s, i3
+    return m[:n, :n], m[:n, n:n + 3], m[:n, n + 3:], cm, dm
+
+
 def closed_loop(k_e: np.ndarray, k_internal, period: float, tau: float | None = None,
                 omega: float | None = None, zeta: float | None = None,
-                integral_gain: float = 0.0, delay: int = 0) -> Loop:
-    """The sampled loop of the module doc; ``k_internal`` [N/m], scalar or (3,)."""
+                sensor_tau: float = 0.0, integral_gain: float = 0.0, delay: int = 0) -> Loop:
+    """The sampled loop of the module doc; ``k_internal`` [N/m], scalar or (3,);
+    ``sensor_tau`` [s] a first-order low-pass between the true and the measured force."""
     k_e = np.asarray(k_e, dtype=float)
     kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_internal, dtype=float), (3,)))
     if not np.all(np.isfinite(kinv)) or np.any(np.diag(kinv) <= 0):
         raise ValueError(f"internal stiffness must be positive [N/m], got {k_internal}")
     if delay not in (0, 1):
         raise ValueError(f"delay must be 0 or 1 samples, got {delay}")
-    a1, b1, c1 = servo_discrete(period, tau, omega, zeta)
-    i3 = np.eye(3)
-    a, b, c = np.kron(i3, a1), np.kron(i3, b1), np.kron(i3, c1)
-    ns = a.shape[0]
-    # state: servo (ns), integrator z (ni = 3 if used), command of the previous sample (nd)
+    if sensor_tau < 0:
+        raise ValueError(f"sensor_tau must be >= 0 [s], got {sensor_tau}")
+    ad, bu, bf, cm, dm = _plant(k_e, period, {"tau": tau, "omega": omega, "zeta": zeta},
+                                sensor_tau)
+    npl = ad.shape[0]
+    # state: plant (npl), integrator z (ni = 3 if used), command of the previous sample (nd)
     ni, nd = (3 if integral_gain else 0), 3 * delay
-    n = ns + ni + nd
+    n = npl + ni + nd
     f_out = np.zeros((3, n))
-    f_out[:, :ns] = -k_e @ c  # f = f0 - K_e y
-    phi, gam = np.zeros((n, n)), np.zeros((n, 3))
-    # command computed now: u = K^-1 f + z = K^-1 (F x + f0) + z
+    f_out[:, :npl] = cm
+    # command computed now: u = K^-1 f_m + z = K^-1 (F x + D f0) + z
     u_x = kinv @ f_out
-    u_x[:, ns:ns + ni] += np.eye(3)[:, :ni]
-    u_f = kinv
+    u_x[:, npl:npl + ni] += np.eye(3)[:, :ni]
+    u_f = kinv @ dm
+    phi, gam = np.zeros((n, n)), np.zeros((n, 3))
+    phi[:npl, :npl] = ad
+    gam[:npl] = bf
     if delay:  # the servo acts on the command of the previous sample
-        phi[:ns, :ns] = a
-        phi[:ns, ns + ni:] = b
-        phi[ns + ni:, :] = u_x
-        gam[ns + ni:, :] = u_f
+        phi[:npl, npl + ni:] = bu
+        phi[npl + ni:, :] = u_x
+        gam[npl + ni:] = u_f
     else:
-        phi[:ns, :] = b @ u_x
-        phi[:ns, :ns] += a
-        gam[:ns, :] = b @ u_f
+        phi[:npl, :] += bu @ u_x
+        gam[:npl] += bu @ u_f
     if ni:
-        phi[ns:ns + 3, :] += integral_gain * (kinv @ f_out)
-        phi[ns:ns + 3, ns:ns + 3] += i3
-        gam[ns:ns + 3, :] = integral_gain * kinv
-    return Loop(phi, gam, f_out)
+        phi[npl:npl + 3, :] += integral_gain * (kinv @ f_out)
+        phi[npl:npl + 3, npl:npl + 3] += np.eye(3)
+        gam[npl:npl + 3] = integral_gain * u_f
+    return Loop(phi, gam, f_out, dm)
 
 
 def proportional_residual(k_e: np.ndarray, k_internal) -> np.ndarray:

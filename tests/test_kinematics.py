@@ -64,9 +64,14 @@ def test_ik_then_fk_returns_the_pose(pose):
     assert np.abs(loop_residual(P, pose, q)).max() < 1e-14
     redundant = forward_kinematics(P, q)  # 9 joints: Gauss-Newton
     assert np.abs(redundant.pose - pose).max() < 1e-9
-    nonred = forward_kinematics(P, q[:6])  # 6 motors, swings passive: square Newton
-    assert np.abs(nonred.pose - pose).max() < 1e-9
-    assert np.abs(nonred.joints - q).max() < 1e-9
+    # 6 motors, swings passive: square Newton (continuation from the nominal pose). Near a
+    # type-2 singularity of this mechanism two assembly modes merge and FK is not unique
+    # (e.g. sigma_min 1e-3 at x = y = 15.6 mm, z = 60.5 mm, xi = -eta = 0.25 rad: a second
+    # solution 2 mrad away), so the round trip is only asked where it is well posed.
+    if singularity_measures(P, pose, q).type2_sigma_min_nonredundant > 0.02:
+        nonred = forward_kinematics(P, q[:6])
+        assert np.abs(nonred.pose - pose).max() < 1e-9
+        assert np.abs(nonred.joints - q).max() < 1e-9
 
 
 def test_closed_form_leg_solution_and_rigid_fit():

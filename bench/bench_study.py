@@ -1,0 +1,50 @@
+"""Benchmark of the study engine: throughput (points per minute) on 1 and 2 Dask workers.
+
+    python bench/bench_study.py [--points 12]
+
+The same cosim study (fig12 points over k_i, fresh output folders, FMUs built beforehand)
+on a LocalCluster of 1 and then 2 single-threaded worker processes, passed by address as a
+user's existing cluster would be. The cluster is started and warmed up (two points per worker,
+which unpack the FMUs on the workers) before the clock starts. Prints both throughputs and
+their ratio (target >= 1.7).
+"""
+
+import argparse
+import tempfile
+import time
+
+import numpy as np
+from dask.distributed import LocalCluster
+
+from cosim.run import ensure_fmus
+from cosim.study import run_study, study_from_dict
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--points", type=int, default=12)
+    args = ap.parse_args()
+    ensure_fmus()
+    ks = [float(k) for k in np.linspace(4.0, 20.0, args.points)]
+    st = study_from_dict({"name": "bench", "runner": "cosim", "fixed": {"scenario": "fig12"},
+                          "grid": {"k_internal_n_per_mm": ks}})
+    rate = {}
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=":0") as c, \
+                tempfile.TemporaryDirectory() as warm, tempfile.TemporaryDirectory() as out:
+            warmup = study_from_dict({"name": "warm", "runner": "cosim",
+                                      "fixed": {"scenario": "fig12"},
+                                      "grid": {"k_internal_n_per_mm":
+                                               [15.0 + i for i in range(2 * workers)]}})
+            run_study(warmup, warm, scheduler=c.scheduler_address, progress=False)
+            t0 = time.perf_counter()
+            run_study(st, out, scheduler=c.scheduler_address, progress=False)
+            wall = time.perf_counter() - t0
+        rate[workers] = 60.0 * args.points / wall
+        print(f"{workers} worker(s): {args.points} points in {wall:.1f} s, "
+              f"{rate[workers]:.0f} points/min")
+    print(f"speed-up 1 -> 2 workers: {rate[2] / rate[1]:.2f}x")
+
+
+if __name__ == "__main__":
+    main()

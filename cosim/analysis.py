@@ -1,0 +1,93 @@
+"""Predicted stability of the correction loop from the plant's identified response.
+
+The plant is identified once per design (slit stiffness, servo), the way one would on the
+rig: with the feedback off, step the internal displacement of the targets along each
+eigenvector of the effective internal stiffness K_int (3 x 3, the channels couple through the
+triangle, PAPER.md §7) and record the sensor's reading at the controller's sample instants.
+That sampled step response s_m (m samples after the step, sensor chain included) carries the
+stiffness *and* the lag (servo dynamics, amplifier filter).
+
+The paper's law then closes a discrete loop per mode (GS timing: the reading at sample n sets
+the command applied from n on):
+
+    f_n = f_0 - sum_{j <= n-1} s_{n-j} (u_j - u_{j-1}),   u_j = f_j / k,
+
+which :func:`predict_class` simulates and classifies with the same criteria as the
+co-simulations (models.loop.classify). The boundary in the (slit stiffness, k_i) plane is
+where the class changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.loop import CLASSES, classify
+
+
+@dataclass(frozen=True)
+class Identified:
+    slit_n_per_mm: float
+    k_int: np.ndarray  # (3, 3) [N/m]
+    modes: np.ndarray  # (3, 3) eigenvectors in columns
+    step: np.ndarray  # (3, m+1): per mode, reading per unit internal displacement [N/m]
+    period: float
+
+
+def identify(slit_n_per_mm: float, samples: int = 40, amplitude: float = 3e-4,
+             payload_kg: float = 1.0) -> Identified:
+    """Sampled step responses of the plant (errors and noise off, gravity and payload on)."""
+    from models.control import corrected_points
+    from models.geometry import nominal_pose
+    from models.kinematics import joints_from_points
+    from models.parameters import load_params
+    from models.plant import internal_stiffness
+    from models.plant_params import load_plant_params
+    from models.plant_stepper import PlantStepper
+
+    p = load_params().replace("sensor", slit_stiffness=slit_n_per_mm * 1e3)
+    pp = load_plant_params().without_errors().replace("signal", noise_std=0.0, quantisation=0.0)
+    k_int = internal_stiffness(p, pp)
+    _, modes = np.linalg.eigh(k_int)
+    pose = nominal_pose(p.geometry)
+    t_s = p.controller.sample_period
+    step = np.zeros((3, samples + 1))
+    for m in range(3):
+        st = PlantStepper(p, pp, payload_mass=payload_kg)
+        st.step(0.4)
+        f0 = st.internal_forces().copy()
+        dpi = amplitude * modes[:, m]
+        st.set_targets(joints_from_points(p, corrected_points(p, pose, dpi), check_limits=False))
+        for n in range(1, samples + 1):
+            st.step(t_s)
+            # the reading change along the mode, per unit of internal displacement command
+            step[m, n] = -(st.internal_forces() - f0) @ modes[:, m] / amplitude
+    return Identified(slit_n_per_mm, k_int, modes, step, t_s)
+
+
+def mode_response(step: np.ndarray, k: float, n: int = 100) -> np.ndarray:
+    """f_n / f_0 of one mode under the paper's law with internal stiffness ``k`` [N/m]."""
+    s = np.concatenate([step, np.full(max(0, n - len(step) + 1), step[-1])])
+    f = np.empty(n)
+    du = np.zeros(n)
+    u_prev = 0.0
+    for i in range(n):
+        f[i] = 1.0 - float(np.dot(s[i:0:-1], du[:i])) if i else 1.0
+        u = f[i] / k
+        du[i] = u - u_prev
+        u_prev = u
+        if not np.isfinite(f[i]) or abs(f[i]) > 1e6:
+            f[i:] = np.nan
+            break
+    return f
+
+
+def predict_class(ident: Identified, k: float, n: int = 100) -> str:
+    """Worst class over the three modes at internal stiffness ``k`` [N/m]."""
+    out = []
+    for m in range(3):
+        f = mode_response(ident.step[m], k, n)
+        out.append(classify(f, settled=None if not np.all(np.isfinite(f)) else
+                            float(np.mean(f[-n // 4:]))))
+    return min(out, key=CLASSES.index)

@@ -1,0 +1,71 @@
+"""Studies of co-simulations on Dask: Fig 12 as a 3-point study, the 6 x 6 stability map
+against the boundary predicted from the plant's identified response."""
+
+import functools
+
+import numpy as np
+import pytest
+
+from cosim.analysis import identify, mode_response, predict_class
+from cosim.study import load_study, read_points, run_study, study_from_dict
+from cosim.study_plots import class_grid, stability_map
+from models.loop import CLASSES
+
+
+def test_fig12_study_reproduces_the_paper_on_one_and_two_workers(tmp_path):
+    st = load_study("cosim/studies/fig12.toml")
+    one = run_study(st, tmp_path / "one", n_workers=1, progress=False)
+    two = run_study(st, tmp_path / "two", n_workers=2, progress=False)
+    assert one.table.read_text() == two.table.read_text()  # FMUs and noise are deterministic
+    got = {r["params"]["k_internal_n_per_mm"]: r["metrics"]["stability_class"]
+           for r in read_points(st, tmp_path / "one")}
+    assert got == {15.0: "non-oscillatory", 10.0: "oscillatory", 5.0: "oscillatory"}
+
+
+def test_a_bad_point_is_recorded_and_the_study_goes_on(tmp_path):
+    st = study_from_dict({"name": "bad", "runner": "cosim", "fixed": {"scenario": "fig12"},
+                          "points": [{"k_internal_n_per_mm": 15.0},
+                                     {"k_internal_n_per_mm": 15.0, "colour": 1.0}]})
+    run = run_study(st, tmp_path, n_workers=1, progress=False)
+    assert (run.computed, run.failed, run.finished) == (2, 1, 2)
+    bad = [r for r in read_points(st, tmp_path) if r["status"] == "failed"][0]
+    assert "unknown parameter(s) ['colour']" in bad["error"]
+    assert bad["metrics"]["stability_class"] == "failed"
+
+
+def test_mode_response_closed_forms():
+    """A lag-free plant (step reached within one sample): f_n = 1 - (s/k) f_{n-1}."""
+    s, k = np.r_[0.0, np.full(30, 4.0)], 10.0
+    f = mode_response(s, k, 8)
+    assert np.allclose(f[1:], 1 - (s[1] / k) * f[:-1])
+
+
+@pytest.fixture(scope="module")
+def stability_map_run(tmp_path_factory):
+    st = load_study("cosim/studies/stability_map.toml")
+    out = tmp_path_factory.mktemp("map")
+    run_study(st, out, n_workers=2, progress=False)
+    return st, out
+
+
+def _first(row, level):
+    """Index of the first grid cell whose class index exceeds ``level``."""
+    idx = [CLASSES.index(c) for c in row]
+    return next((i for i, c in enumerate(idx) if c > level), len(idx))
+
+
+def test_simulated_boundary_agrees_with_the_predicted_within_one_cell(stability_map_run):
+    st, out = stability_map_run
+    ks, slits, grid = class_grid(st, out, "k_internal_n_per_mm", "slit_stiffness_n_per_mm")
+    assert grid.shape == (6, 6) and "" not in grid
+    ident = functools.lru_cache(None)(identify)
+    for j, slit in enumerate(slits):
+        predicted = [predict_class(ident(float(slit)), k * 1e3) for k in ks]
+        for level in (0.5, 1.5):  # stability limit, oscillation onset
+            assert abs(_first(grid[j], level) - _first(predicted, level)) <= 1, (slit, level)
+    # the paper's column: oscillatory at 5 and 10, not at 15, on the prototype's sensor
+    col = {k: grid[list(slits).index(200.0), i] for i, k in enumerate(ks)}
+    assert (col[5.0], col[10.0], col[15.0]) == ("oscillatory", "oscillatory", "non-oscillatory")
+    png = stability_map(st, out, "k_internal_n_per_mm", "slit_stiffness_n_per_mm",
+                        lambda k, s: predict_class(ident(float(s)), k * 1e3))
+    assert png.stat().st_size > 10_000
