@@ -30,6 +30,7 @@ time and the FMI function, with everything recorded up to it in ``error.partial`
 
 from __future__ import annotations
 
+import ctypes
 import math
 import shutil
 from collections.abc import Callable, Mapping, Sequence
@@ -221,20 +222,42 @@ class Slave:
             vrs, idx = groups.setdefault(kind, ([], []))
             vrs.append(v.valueReference)
             idx.append(pos)
-        return [(kind, vrs, idx) for kind, (vrs, idx) in groups.items()]
+        out = []
+        for kind, (vrs, idx) in groups.items():
+            # reals, the bulk of the coupling, go straight to the FMI function with
+            # preallocated ctypes arrays (fmpy's getReal/setReal allocate on every call)
+            arrays = ((ctypes.c_uint32 * len(vrs))(*vrs), (ctypes.c_double * len(vrs))()) \
+                if kind == "real" else None
+            out.append((kind, vrs, np.array(idx), arrays))
+        return out
 
     def get_batch(self, batch, out: np.ndarray) -> None:
         two = self.version.startswith("2")
-        for kind, vrs, idx in batch:
-            fun = getattr(self.fmu, _GETTERS[kind][0 if two else 1])
-            out[idx] = fun(vrs)
+        for kind, vrs, idx, arrays in batch:
+            if arrays is None:
+                out[idx] = getattr(self.fmu, _GETTERS[kind][0 if two else 1])(vrs)
+                continue
+            vr, val = arrays
+            if two:
+                self.fmu.fmi2GetReal(self.fmu.component, vr, len(vrs), val)
+            else:
+                self.fmu.fmi3GetFloat64(self.fmu.component, vr, len(vrs), val, len(vrs))
+            out[idx] = val
 
     def set_batch(self, batch, values) -> None:
         two = self.version.startswith("2")
-        for kind, vrs, idx in batch:
-            fun = getattr(self.fmu, _SETTERS[kind][0 if two else 1])
-            conv = _CONVERT[kind]
-            fun(vrs, [conv(values[i]) for i in idx])
+        for kind, vrs, idx, arrays in batch:
+            if arrays is None:
+                conv = _CONVERT[kind]
+                getattr(self.fmu, _SETTERS[kind][0 if two else 1])(
+                    vrs, [conv(values[i]) for i in idx])
+                continue
+            vr, val = arrays
+            val[:] = values[idx]
+            if two:
+                self.fmu.fmi2SetReal(self.fmu.component, vr, len(vrs), val)
+            else:
+                self.fmu.fmi3SetFloat64(self.fmu.component, vr, len(vrs), val, len(vrs))
 
     def do_step(self, t: float, h: float) -> None:
         self._call("doStep", t, self.fmu.doStep, t, h)
