@@ -56,6 +56,12 @@ class Signal:
 
 
 @dataclass(frozen=True)
+class Stops:
+    stiffness: float  # [N m/rad] penalty spring beyond a joint range, 0 (with damping 0) = off
+    damping: float  # [N m s/rad] acts only while penetrating and moving in
+
+
+@dataclass(frozen=True)
 class Solver:
     internal_step: float  # [s]
     spectral_radius: float
@@ -68,6 +74,7 @@ class PlantParams:
     calibration: Calibration
     plate: Plate
     signal: Signal
+    stops: Stops
     solver: Solver
     source: str = "<dict>"
 
@@ -77,8 +84,8 @@ class PlantParams:
         return dataclasses.replace(self, **{section: sub})
 
     def without_errors(self) -> PlantParams:
-        """No backlash, no calibration offsets, an ideal sensor signal (gear compliance kept:
-        it is a stiffness, not an error)."""
+        """No backlash, no calibration offsets, an ideal sensor signal (gear compliance and
+        joint stops kept: they are physics, not errors)."""
         out = self.replace("drive", backlash=0.0).replace("calibration", offset_std=0.0)
         return out.replace("signal", noise_std=0.0, quantisation=0.0)
 
@@ -105,6 +112,10 @@ _SCHEMA: dict[str, tuple[type, list[tuple[str, str, float, float, float]]]] = {
         ("quantisation_n", "quantisation", 1.0, 0.0, 10.0),
         ("noise_seed", "noise_seed", 1.0, 0.0, 2.0 ** 32),
         ("filter_time_constant_ms", "filter_time_constant", _MS, 0.0, 1000.0),
+    ]),
+    "stops": (Stops, [
+        ("stop_stiffness_nm_per_rad", "stiffness", 1.0, 0.0, 1e5),
+        ("stop_damping_nms_per_rad", "damping", 1.0, 0.0, 1e3),
     ]),
     "solver": (Solver, [
         ("internal_step_ms", "internal_step", _MS, 0.01, 20.0),
