@@ -18,6 +18,14 @@ gear between rotor and link: torsional stiffness with a dead zone of +-backlash/
 encoder zero offset c makes the servo hold the rotor at target - c. Non-redundant: the swing
 hinges have no drive at all (passive).
 
+Joint stops. Each of the nine link angles has the prototype's mechanical range
+(prototype.toml [joint_limits]); beyond it a penalty spring-damper to ground pushes the link
+back (plant.toml [stops]): Exudyn's CoordinateSpringDamperExt limit stop, whose contact state
+is switched inside the implicit step (post-Newton iteration), so a stiff stop neither chatters
+nor lags a step. Its damper acts only in contact and (switched by the stepper,
+models.plant_stepper) only while the link moves into the stop: no pull on a separating link.
+Zero force inside the range.
+
 Plate = sensor. Three corner pads (point masses at A_i) joined pairwise by axial
 spring-dampers along the sides: the slit flexures (``slit_stiffness``). The hub (plate centre
 part + payload) is a rigid body hung on the pads by one isotropic point spring per pad, at
@@ -68,6 +76,7 @@ class PlantHandles:
     lRotorTorques: list = field(default_factory=list)  # used while the servo saturates
     oClosures: list = field(default_factory=list)
     oSpheres: list = field(default_factory=list)
+    oStops: list = field(default_factory=list)  # per joint (0..8); empty if stops are off
     mTips: list = field(default_factory=list)  # (distal 1, distal 2) tip markers per leg
     plate: PlateHandles | None = None
 
@@ -255,6 +264,33 @@ def _add_drives(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
             damping=pp.drive.gear_damping, offset=0.0)))
 
 
+def joint_ranges(p: Params) -> np.ndarray:
+    """Mechanical range (9, 2) [rad] (min, max) of each joint, in JOINT_NAMES order."""
+    lim = p.joint_limits
+    return np.array([(lim.motor1_min, lim.motor1_max), (lim.motor2_min, lim.motor2_max)] * 3
+                    + [(lim.swing_min, lim.swing_max)] * 3)
+
+
+def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
+    """A limit-stop connector from ground to each link angle (none if the stops are off:
+    stiffness and damping 0). Force F = k_s (q - limit) + d_s q_t beyond a limit, 0 inside;
+    torque on the link -F."""
+    st = pp.stops
+    if st.stiffness == 0.0 and st.damping == 0.0:
+        return
+    mGround = _ground_coordinate(mbs)
+    for k, (lo, hi) in enumerate(joint_ranges(p)):
+        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[KT_LEG[k]],
+                                                   coordinate=int(KT_INDEX[k])))
+        # data: friction mode, last sticking position (unused), contact state (0: free)
+        nD = mbs.AddNode(ei.NodeGenericData(numberOfDataCoordinates=3,
+                                            initialCoordinates=[0.0, 0.0, 0.0]))
+        h.oStops.append(mbs.AddObject(ei.CoordinateSpringDamperExt(
+            markerNumbers=[mGround, mL], nodeNumber=nD, useLimitStops=True,
+            limitStopsLower=float(lo), limitStopsUpper=float(hi),
+            limitStopsStiffness=st.stiffness, limitStopsDamping=st.damping)))
+
+
 def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None,
                 payload_mass: float | None = None, gravity: bool = True,
                 offsets=None, link_gravity: bool | None = None) -> tuple:
@@ -288,6 +324,7 @@ def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None
                                                                        h.plate.mPads[i]]))
                   for i in range(3)]
     _add_drives(mbs, p, pp, h)
+    _add_stops(mbs, p, pp, h)
     mbs.Assemble()
     return SC, mbs, h
 
@@ -316,6 +353,14 @@ def joint_torques(mbs, h: PlantHandles) -> np.ndarray:
     out = np.zeros(9)
     for s, k in enumerate(h.driven):
         out[k] = -mbs.GetObjectOutput(h.oGears[s], exu.OutputVariableType.Force)
+    return out
+
+
+def stop_torques(mbs, h: PlantHandles) -> np.ndarray:
+    """Joint-stop torque on each link (9,) [N m]; 0 inside the range or with stops off."""
+    out = np.zeros(9)
+    for k, o in enumerate(h.oStops):
+        out[k] = -mbs.GetObjectOutput(o, exu.OutputVariableType.Force)
     return out
 
 

@@ -7,9 +7,10 @@
 (0.02, True)
 
 Each internal step (``[solver] internal_step_ms``, implicit generalized-alpha, sparse LU):
-first the drive logic (servo torque saturation, backlash contact state) is updated from the
-state at the step's start (semi-implicit: switches are one internal step late), then Exudyn
-advances one step. The sensor filter runs every internal step; noise and quantisation are
+first the drive logic (servo torque saturation, backlash contact state, joint-stop damper) is
+updated from the state at the step's start (semi-implicit: switches are one internal step
+late), then Exudyn advances one step. The joint stops' contact itself switches inside the
+step (models.plant). The sensor filter runs every internal step; noise and quantisation are
 applied once per :meth:`step` (one sample per communication step).
 """
 
@@ -22,7 +23,7 @@ from .errors import ModelError
 from .geometry import euler_from_rotation
 from .kinematics import pose_from_points
 from .parameters import Params, load_params
-from .plant import KT_INDEX, KT_LEG, build_plant
+from .plant import KT_INDEX, KT_LEG, build_plant, joint_ranges, stop_torques
 from .plant_params import PlantParams, load_plant_params
 from .sensor import SignalChain, calibration_matrix, flexure_extensions
 
@@ -30,6 +31,9 @@ _OUT = exu.OutputVariableType
 #: stiffness left inside the backlash gap, relative to the gear (lubricant drag, keeps the
 #: static problem regular)
 GAP_STIFFNESS_FRACTION = 0.01
+#: force error [N or N m] above which a contact switch inside a step (joint stops) re-solves
+#: the step (Exudyn's default 1 is most of the 1.3 N m peak torque)
+DISCONTINUOUS_TOLERANCE = 1e-3
 
 
 class PlantSolverError(ModelError, RuntimeError):
@@ -62,6 +66,8 @@ class PlantStepper:
         self._index_coordinates()
         self._saturated = np.zeros(len(self.h.driven), dtype=bool)
         self._gear_mode = np.zeros(len(self.h.driven), dtype=int)  # -1, 0 (gap), +1
+        self._stop_lo, self._stop_hi = joint_ranges(self.p).T
+        self._stop_damped = np.ones(9, dtype=bool)  # stop damper on (it acts in contact only)
         self._t_filtered = 0.0
         self.signal = SignalChain(self.pp.signal, np.zeros(3))
         self._init_solver()
@@ -89,6 +95,7 @@ class PlantStepper:
         ti.newton.relativeTolerance = self.pp.solver.newton_relative_tolerance
         ti.verboseMode = 0
         ti.adaptiveStep = False
+        ti.discontinuous.iterationTolerance = DISCONTINUOUS_TOLERANCE
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         self.ss = ss
@@ -105,7 +112,10 @@ class PlantStepper:
         if t > self._t_filtered + 0.5 * self.dt:
             self.signal.filter(self._reading_from(x), t - self._t_filtered)
             self._t_filtered = t
-        self._update_drives(x, np.asarray(sd.GetODE2Coordinates_t()))
+        v = np.asarray(sd.GetODE2Coordinates_t())
+        self._update_drives(x, v)
+        if self.h.oStops and self.pp.stops.damping > 0.0:
+            self._update_stop_dampers(x[self._i_link], v[self._i_link])
         return True
 
     def _reading_from(self, x: np.ndarray) -> np.ndarray:
@@ -175,6 +185,24 @@ class PlantStepper:
             self.mbs.SetObjectParameter(self.h.oGears[s], "offset", float(off))
         self._gear_mode = mode
 
+    def _update_stop_dampers(self, q: np.ndarray, qd: np.ndarray) -> None:
+        """No sticky contact: a stop's damper acts only while the link moves into the stop
+        (compression); dropped while it moves out, where it would pull the link back.
+
+        The switch comes from the step's start, one step late, but at the turning point of
+        the contact where the damper force is ~0; a pull would need d_s v > k_s pen, i.e. a
+        nearly released link still moving out, long after the switch."""
+        beyond = (q > self._stop_hi) | (q < self._stop_lo)
+        if not beyond.any() and self._stop_damped.all():
+            return
+        inward = np.where(q > self._stop_hi, qd, -qd)
+        damped = ~beyond | (inward >= 0.0)
+        ds = self.pp.stops.damping
+        for k in np.flatnonzero(damped != self._stop_damped):
+            self.mbs.SetObjectParameter(self.h.oStops[k], "limitStopsDamping",
+                                        ds if damped[k] else 0.0)
+        self._stop_damped = damped
+
     # --- stepping -----------------------------------------------------------------------
     def step(self, dt: float) -> None:
         """Advance by ``dt`` [s] (a whole number of internal steps, at least one).
@@ -234,6 +262,10 @@ class PlantStepper:
         for s, k in enumerate(self.h.driven):
             out[k] = -self.mbs.GetObjectOutput(self.h.oGears[s], _OUT.Force)
         return out
+
+    def stop_torques(self) -> np.ndarray:
+        """Joint-stop torque on each link (9,) [N m]; 0 inside the ranges."""
+        return stop_torques(self.mbs, self.h)
 
     def internal_forces(self, measured: bool = True) -> np.ndarray:
         """f_i1, f_i2, f_i3 (3,) [N]: the last sample of the sensor signal chain, or (False)
