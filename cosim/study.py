@@ -328,7 +328,8 @@ _SCENARIO_KEYS = {"k_internal_n_per_mm", "payload_kg", "coupling", "plant_step_m
                   "feedback", "integral", "integral_time_s", "feedback_on_s", "end_time_s",
                   "sensor_noise", "redundant"}
 _PLANT_KEYS = {"slit_stiffness_n_per_mm", "kp_nm_per_rad", "kd_nms_per_rad",
-               "gear_stiffness_nm_per_rad", "backlash_deg", "offset_std_deg"}
+               "gear_stiffness_nm_per_rad", "backlash_deg", "offset_std_deg",
+               "sensor_filter_ms", "sensor_noise_std_n"}
 _CTRL_KEYS = {"sample_period_s": "sample_period", "max_correction_m": "max_correction"}
 
 

@@ -149,6 +149,8 @@ def test_fmu_parameter_defaults_are_the_parameter_files():
              (math.radians(v["offset_std_deg"]), pp.calibration.offset_std),
              (v["internal_step_ms"] * 1e-3, pp.solver.internal_step),
              (v["z0_m"], p.geometry.nominal_height),
-             (float(v["offset_seed"]), pp.calibration.offset_seed)]
+             (float(v["offset_seed"]), pp.calibration.offset_seed),
+             (v["sensor_filter_ms"] * 1e-3, pp.signal.filter_time_constant),
+             (v["sensor_noise_std_n"], pp.signal.noise_std)]
     for fmu_value, file_value in pairs:
         assert fmu_value == pytest.approx(file_value, rel=1e-12)

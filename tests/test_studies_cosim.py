@@ -69,3 +69,18 @@ def test_simulated_boundary_agrees_with_the_predicted_within_one_cell(stability_
     png = stability_map(st, out, "k_internal_n_per_mm", "slit_stiffness_n_per_mm",
                         lambda k, s: predict_class(ident(float(s)), k * 1e3))
     assert png.stat().st_size > 10_000
+
+
+def test_any_plant_or_controller_parameter_can_be_varied(tmp_path):
+    st = study_from_dict({"name": "params", "runner": "cosim", "fixed": {"scenario": "fig12"},
+                          "points": [{"k_internal_n_per_mm": 15.0, "sensor_filter_ms": 2.0},
+                                     {"k_internal_n_per_mm": 15.0, "coupling": "jacobi",
+                                      "payload_kg": 0.5, "kp_nm_per_rad": 50.0,
+                                      "sensor_noise_std_n": 0.05,
+                                      "sample_period_s": 0.02}]})
+    run = run_study(st, tmp_path, n_workers=1, progress=False)
+    assert run.failed == 0
+    recs = read_points(st, tmp_path)
+    # without the amplifier's lag the paper's k = 15 N/mm oscillates (cf. the identification)
+    assert recs[0]["metrics"]["stability_class"] == "oscillatory"
+    assert recs[1]["metrics"]["stability_class"] in CLASSES

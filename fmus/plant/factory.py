@@ -26,6 +26,8 @@ def stepper_from_values(values: dict) -> PlantStepper:
                     backlash=math.radians(v["backlash_deg"]))
     pp = pp.replace("calibration", offset_std=math.radians(v["offset_std_deg"]),
                     offset_seed=float(v["offset_seed"]))
+    pp = pp.replace("signal", filter_time_constant=v["sensor_filter_ms"] * 1e-3,
+                    noise_std=v["sensor_noise_std_n"])
     if not v["sensor_noise"]:
         pp = pp.replace("signal", noise_std=0.0, quantisation=0.0)
     pose = np.array([v["x0_m"], v["y0_m"], v["z0_m"], v["xi0_rad"], v["eta0_rad"],

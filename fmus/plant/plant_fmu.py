@@ -40,6 +40,8 @@ REAL_PARAMETERS = (
     ("backlash_deg", 0.2, "total gear backlash"),
     ("offset_std_deg", 0.15, "std of the seeded encoder zero offsets"),
     ("internal_step_ms", 2.0, "the plant's own implicit step"),
+    ("sensor_filter_ms", 32.0, "time constant of the sensor amplifier's low-pass"),
+    ("sensor_noise_std_n", 0.02, "rms noise of each internal-force channel (if sensor_noise)"),
     ("x0_m", 0.0, "start pose"), ("y0_m", 0.0, "start pose"),
     ("z0_m", 0.08660254037844386, "start pose"), ("xi0_rad", 0.0, "start pose"),
     ("eta0_rad", 0.0, "start pose"), ("zeta0_rad", 0.0, "start pose"),
