@@ -7,7 +7,8 @@ from fmpy.ssp.ssd import read_ssd
 
 from cosim.master import Component, Connection, Master
 from cosim.ssp import cleanup, read_ssp, ssp_parameter_set, write_ssp
-from tests.test_master import Y0, K, T
+
+K, T, Y0 = 2.0, 0.05, 0.3  # the loop of test_master
 
 H = 0.005
 
