@@ -75,6 +75,24 @@ def test_fig13a_nonredundant_does_not_follow_out_of_the_singular_region(paper):
     assert a["eta_error_rms_0_2s_deg"] >= 5 * c["eta_error_rms_0_2s_deg"]
 
 
+def test_fig13a_internal_force_grows_while_it_is_stuck(paper):
+    """Gravity tips the plate about A2A3 onto the phi_1 stop; while the targets move away the
+    legs load each other (the lost external DOF shows up in the internal space)."""
+    sc, res = paper["fig13a"][0], paper["fig13a"][1].series
+    t = res["time"]
+    from cosim.scenario import quintic
+
+    traj = quintic(sc.start, sc.target, sc.move_time_s)
+    stuck = np.abs(res["plant.eta"] - [traj(x)[4] for x in t]) > np.radians(5)
+    window = (t >= 0.5) & (t <= 2.0)
+    assert stuck[window].all()
+    at = {x: np.argmin(abs(t - x)) for x in (0.5, 1.25, 2.0)}
+    for side in ("f_i1", "f_i2"):  # sides 12 and 13, which meet at the stuck leg's A1
+        f = res[f"plant.{side}"]
+        assert f[at[0.5]] + 2.0 < f[at[1.25]] < f[at[2.0]] - 2.0
+    assert res["plant.z"].min() > 0.0  # resting on the stop, above the base
+
+
 def test_fig12_oscillatory_at_5_and_10_not_at_15(paper):
     got = {k: worst(fig12_classes(*[paper[f"fig12_k{k}"][0], paper[f"fig12_k{k}"][1].series]))
            for k in (15, 10, 5)}
