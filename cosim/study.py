@@ -54,8 +54,11 @@ class Study:
     description: str = ""
     grid_axes: tuple[str, ...] = ()
 
-    def key(self, point: dict) -> str:
-        blob = json.dumps({"runner": self.runner, "params": point}, sort_keys=True)
+    def key(self, point: dict, model: str = "") -> str:
+        """Hash of the runner, the point's parameters and the model (the FMUs' checksums):
+        a changed plant or controller makes every point new."""
+        blob = json.dumps({"runner": self.runner, "params": point, "model": model},
+                          sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -165,18 +168,29 @@ def run_study(study: Study, out_dir: str | Path, scheduler: str | None = None,
     out = Path(out_dir)
     pts = out / "points"
     pts.mkdir(parents=True, exist_ok=True)
+    fmus, model = {}, ""
+    if study.runner in NEEDS_FMUS:  # built once here, before any point
+        from .run import ensure_fmus
+
+        fmus = ensure_fmus()
+        model = hashlib.sha256("".join(
+            hashlib.sha256(Path(f).read_bytes()).hexdigest() for _, f in sorted(fmus.items())
+        ).encode()).hexdigest()[:16]
     (out / "study.json").write_text(json.dumps(
-        {"name": study.name, "runner": study.runner, "source": study.source,
+        {"name": study.name, "runner": study.runner, "source": study.source, "model": model,
          "points": study.points}, indent=1))
-    todo = [(study.key(p), p) for p in study.points if not (pts / f"{study.key(p)}.json").exists()]
+    keys = [study.key(p, model) for p in study.points]
+    todo = [(k, p) for k, p in zip(keys, study.points, strict=True)
+            if not (pts / f"{k}.json").exists()]
     if limit is not None:
         todo = todo[:limit]
-    failed = _run_on_dask(study.runner, todo, pts, scheduler, n_workers, progress) if todo else 0
+    failed = (_run_on_dask(study.runner, todo, pts, scheduler, n_workers, progress, fmus)
+              if todo else 0)
     table = write_table(study, out)
     return StudyRun(table, len(todo), failed, len(read_points(study, out)))
 
 
-def _run_on_dask(runner, todo, pts, scheduler, n_workers, progress):
+def _run_on_dask(runner, todo, pts, scheduler, n_workers, progress, fmus):
     import os
 
     from dask.distributed import Client, LocalCluster, as_completed
@@ -196,11 +210,9 @@ def _run_on_dask(runner, todo, pts, scheduler, n_workers, progress):
     failed = 0
     try:
         shipped = None
-        if runner in NEEDS_FMUS:  # built once here, sent once to every worker as bytes
-            from .run import ensure_fmus
-
+        if fmus:  # sent once to every worker as bytes
             blobs = {name: (Path(path).name, Path(path).read_bytes())
-                     for name, path in ensure_fmus().items()}
+                     for name, path in fmus.items()}
             shipped = client.scatter(blobs, broadcast=True)
         futures = [client.submit(execute_point, runner, key, p, shipped, key=f"point-{key}",
                                  pure=False) for key, p in todo]
@@ -223,9 +235,11 @@ def _run_on_dask(runner, todo, pts, scheduler, n_workers, progress):
 def read_points(study: Study, out_dir: str | Path) -> list[dict]:
     """The finished points' records, in the study's order (missing ones skipped)."""
     pts = Path(out_dir) / "points"
+    info = Path(out_dir) / "study.json"
+    model = json.loads(info.read_text()).get("model", "") if info.exists() else ""
     recs = []
     for p in study.points:
-        f = pts / f"{study.key(p)}.json"
+        f = pts / f"{study.key(p, model)}.json"
         if f.exists():
             recs.append(json.loads(f.read_text()))
     return recs

@@ -29,6 +29,7 @@ def test_grid_order_and_keys():
     s = study_from_dict(BASE)
     assert len(s.points) == 6 and s.points[1]["k_internal_n_per_mm"] == 10.0
     assert len({s.key(p) for p in s.points}) == 6
+    assert s.key(s.points[0], model="fmus-v1") != s.key(s.points[0], model="fmus-v2")
 
 
 def test_resume_runs_only_missing_points_and_failures_are_recorded(tmp_path):
