@@ -49,8 +49,7 @@ def stability_map(study: Study, out_dir, x: str, y: str, predicted=None,
     if predicted is not None:  # per grid row, where the predicted class changes along x
         fine = np.linspace(xs[0], xs[-1], 81)
         pc = predicted_classes(fine, ys, predicted)
-        for level, ls, lab in ((0.5, "-", "stability limit"), (1.5, "--", "oscillation onset"),
-                               (2.5, ":", "overshoot onset")):
+        for level, ls, lab in ((0.5, "-", "stability limit"), (1.5, "--", "oscillation onset")):
             pts = []
             for j in range(len(ys)):
                 above = np.nonzero(pc[j] > level)[0]
