@@ -73,7 +73,7 @@ class PlantStepper:
         self._init_solver()
         self.signal.state = self.internal_forces(measured=False)
         self._sample = self.signal.sample()
-        self._last_good = self._state_summary()
+        self._last_good = self._coordinates()
 
     # --- set-up -------------------------------------------------------------------------
     def _index_coordinates(self) -> None:
@@ -220,10 +220,10 @@ class PlantStepper:
             raise PlantSolverError(
                 f"Exudyn implicit solver failed near t = {t_fail:.6f} s (communication step "
                 f"{t0:.6f} .. {t0 + n * self.dt:.6f} s); last good state (t = {t0:.6f} s): "
-                f"{self._last_good}")
+                f"{self._state_summary(self._last_good)}")
         self.time = t0 + n * self.dt
         self._sample = self.signal.sample()
-        self._last_good = self._state_summary()
+        self._last_good = self._coordinates()
 
     def _solve(self, t0: float, n: int) -> bool:
         it = self.solver.it
@@ -237,10 +237,16 @@ class PlantStepper:
                 return False
         return True
 
-    def _state_summary(self) -> str:
-        q = np.degrees(self.joint_angles())
-        return (f"joints [deg] {np.round(q, 4).tolist()}, pose {np.round(self.pose(), 6).tolist()}"
-                f", internal forces [N] {np.round(self.internal_forces(False), 4).tolist()}")
+    def _coordinates(self) -> np.ndarray:
+        return np.array(self.mbs.systemData.GetODE2Coordinates())
+
+    def _state_summary(self, x: np.ndarray) -> str:
+        """Joints, pose and internal forces of the coordinate vector ``x``, for messages
+        (kept as coordinates every step, formatted only when a step fails)."""
+        q = np.degrees(x[self._i_link])
+        pose = pose_from_points(self.p, self._pad_ref + x[self._i_pad])
+        return (f"joints [deg] {np.round(q, 4).tolist()}, pose {np.round(pose, 6).tolist()}"
+                f", internal forces [N] {np.round(self._reading_from(x), 4).tolist()}")
 
     # --- outputs ------------------------------------------------------------------------
     def joint_angles(self) -> np.ndarray:
