@@ -27,7 +27,7 @@ import json
 import math
 import tomllib
 import traceback
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -308,10 +308,6 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
                "settling_time_s": float((settle[-1] + 1) * params["period_s"])
                if len(settle) else 0.0}
     return metrics, {"time": np.arange(n) * params["period_s"], "f_internal": f}
-
-
-def studies_in(folder: str | Path) -> Iterable[Path]:
-    return sorted(Path(folder).glob("*.toml"))
 
 
 _WORKER_FMUS: dict[str, tuple[Path, Path]] = {}
