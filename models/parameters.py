@@ -109,8 +109,17 @@ class Payload:
     max_mass: float  # [kg]
 
 
+class SectionReplace:
+    """``replace(section, **changes)`` for a frozen dataclass of frozen section dataclasses."""
+
+    def replace(self, section: str, **changes: float):
+        """A copy with some fields of one section changed (SI values), e.g. for studies."""
+        sub = dataclasses.replace(getattr(self, section), **changes)
+        return dataclasses.replace(self, **{section: sub})
+
+
 @dataclass(frozen=True)
-class Params:
+class Params(SectionReplace):
     geometry: Geometry
     joint_limits: JointLimits
     actuators: Actuators
@@ -120,11 +129,6 @@ class Params:
     controller: Controller
     payload: Payload
     source: str = "<dict>"
-
-    def replace(self, section: str, **changes: float) -> Params:
-        """A copy with some fields of one section changed (SI values), e.g. for studies."""
-        sub = dataclasses.replace(getattr(self, section), **changes)
-        return dataclasses.replace(self, **{section: sub})
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,6 @@ value and the allowed range.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
@@ -21,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ParameterError
+from .parameters import SectionReplace
 
 DEFAULT_PLANT_PARAMS = Path(__file__).with_name("params") / "plant.toml"
 _DEG, _MM, _MS = math.pi / 180.0, 1e-3, 1e-3
@@ -69,7 +69,7 @@ class Solver:
 
 
 @dataclass(frozen=True)
-class PlantParams:
+class PlantParams(SectionReplace):
     drive: Drive
     calibration: Calibration
     plate: Plate
@@ -77,11 +77,6 @@ class PlantParams:
     stops: Stops
     solver: Solver
     source: str = "<dict>"
-
-    def replace(self, section: str, **changes: float) -> PlantParams:
-        """A copy with some fields of one section changed (SI values)."""
-        sub = dataclasses.replace(getattr(self, section), **changes)
-        return dataclasses.replace(self, **{section: sub})
 
     def without_errors(self) -> PlantParams:
         """No backlash, no calibration offsets, an ideal sensor signal (gear compliance and
