@@ -30,6 +30,18 @@ def _attrs(**kw) -> str:
     return "".join(f" {k}={quoteattr(str(v))}" for k, v in kw.items() if v is not None)
 
 
+def _log_and_experiment(p) -> list[str]:
+    """LogCategories, DefaultExperiment and the opening of ModelVariables (FMI 2 and 3)."""
+    return ["  <LogCategories>",
+            '    <Category name="logEvents" description="informational messages"/>',
+            '    <Category name="logStatusWarning" description="bad input, targets held"/>',
+            '    <Category name="logStatusError" description="refused calls and values"/>',
+            "  </LogCategories>",
+            "  <DefaultExperiment" + _attrs(startTime="0.0", stopTime="1.0",
+                                            stepSize=repr(p.controller.sample_period)) + "/>",
+            "  <ModelVariables>"]
+
+
 def _xml_value(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -75,14 +87,7 @@ def model_description_fmi2(p: Params, token: str) -> str:
     out += [f"      <File{_attrs(name=f)}/>" for f in (*C_SOURCES, GLUE[2])]
     out += ["    </SourceFiles>", "  </CoSimulation>"]
     out += _units_xml()
-    out += ["  <LogCategories>",
-            '    <Category name="logEvents" description="informational messages"/>',
-            '    <Category name="logStatusWarning" description="bad input, targets held"/>',
-            '    <Category name="logStatusError" description="refused calls and values"/>',
-            "  </LogCategories>",
-            "  <DefaultExperiment" + _attrs(startTime="0.0", stopTime="1.0",
-                                            stepSize=repr(p.controller.sample_period)) + "/>",
-            "  <ModelVariables>"]
+    out += _log_and_experiment(p)
     index = {}
     for i, v in enumerate(VARIABLES, 1):
         index[v.name] = i
@@ -128,15 +133,7 @@ def model_description_fmi3(p: Params, token: str) -> str:
     # Units through declared types: fmi-sim's FMI 3 parser refuses `unit` on a variable.
     out += ["  <TypeDefinitions>"]
     out += [f"    <Float64Type{_attrs(name=_fmi3_type_name(u), unit=u)}/>" for u in _UNITS]
-    out += ["  </TypeDefinitions>",
-            "  <LogCategories>",
-            '    <Category name="logEvents" description="informational messages"/>',
-            '    <Category name="logStatusWarning" description="bad input, targets held"/>',
-            '    <Category name="logStatusError" description="refused calls and values"/>',
-            "  </LogCategories>",
-            "  <DefaultExperiment" + _attrs(startTime="0.0", stopTime="1.0",
-                                            stepSize=repr(p.controller.sample_period)) + "/>",
-            "  <ModelVariables>"]
+    out += ["  </TypeDefinitions>", *_log_and_experiment(p)]
     for v in VARIABLES:
         declared = _fmi3_type_name(v.unit) if v.type == "Real" and v.unit else None
         out.append(f"    <{_FMI3_TYPE[v.type]}" + _attrs(
