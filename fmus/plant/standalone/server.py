@@ -109,6 +109,12 @@ class Server:
         return b""
 
     def enter_init(self, r: Reader):
+        if self.version == 3:  # fmi3EnterInitializationMode carries the experiment
+            from fmus.plant.safe_slave import INSTANTIATED
+
+            tol_defined, tol, t0, stop_defined, t1 = r.take("IddId")
+            if self.slave._mode == INSTANTIATED:
+                self.slave.setup_experiment(t0)
         self.slave.enter_initialization_mode()
         return b""
 
@@ -292,4 +298,8 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    code = main(sys.argv)
+    # the plant is released (FREE) or its host is gone: end without the interpreter's
+    # finalisation (nothing is left to flush, and it takes ~0.3 s with exudyn and numpy)
+    sys.stderr.flush()
+    os._exit(code)
