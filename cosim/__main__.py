@@ -60,7 +60,7 @@ def _export(args) -> int:
     from .scenario import load_scenario
 
     sc = load_scenario(args.scenario)
-    for path in export(sc, args.ssp, args.fmu, args.fmu_fmi):
+    for path in export(sc, args.ssp, args.fmu, args.fmu_fmi, slim=args.slim):
         print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return 0
 
@@ -200,6 +200,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="one FMU (an FMU container) holding the whole closed loop")
     e.add_argument("--fmu-fmi", type=int, choices=(2, 3), default=2,
                    help="FMI version of the single FMU's interface (2)")
+    e.add_argument("--slim", action="store_true",
+                   help="the slim plant FMU (0.4 MB) instead of the self-contained one "
+                        "(38 MB): the importing process must then provide Python 3.11 with "
+                        "exudyn, numpy and pythonfmu (fmus/plant/README.md)")
     sub.add_parser("list", help="list the scenarios")
     from fmus.__main__ import add_build_arguments
 

@@ -17,10 +17,15 @@
     the part the container lacks. It steps the component with its own step at the start of
     each of its windows, from the inputs at that instant, as our master and ecos do.
 
-  The container's outputs are the recorded variables of :data:`cosim.run.RECORD` that are not
-  coupled; the coupled ones are its local variables of the same name (``plant.f_i1``,
-  ``ctrl.theta_11_target``). The plant inside still needs a Python with the project's
-  dependencies (README: "Hand it to another tool").
+  The container's outputs are the recorded variables of :data:`cosim.run.RECORD`: the
+  coupled ones (``plant.f_i1``) too (:func:`finish_container`; the other coupled variables,
+  ``ctrl.theta_11_target``, are its local variables of the same name). Its default experiment
+  is the scenario's.
+
+The plant in both is the self-contained plant FMU (:mod:`fmus.plant.standalone`) when
+written by :func:`export` (``cosim export``): no Python is needed on the importing side.
+``--slim`` writes the slim plant instead, which needs a Python 3.11 with exudyn, numpy and
+pythonfmu in the importing process (fmus/plant/README.md).
 """
 
 from __future__ import annotations
@@ -54,8 +59,10 @@ def export_ssp(sc: Scenario, path: Path, fmus: dict[str, Path] | None = None) ->
     from dataclasses import asdict
 
     comps, cons = scenario_system(sc, fmus)
+    fields = asdict(sc)
+    fields["source"] = Path(sc.source).name  # the file's name, not where it was exported
     return write_ssp(Path(path), sc.name, comps, cons, sc.coupling, sc.end_time_s,
-                     scenario=asdict(sc))
+                     scenario=fields)
 
 
 def container_outputs(components: Sequence[Component], connections: Sequence[Connection],
@@ -69,16 +76,22 @@ def container_outputs(components: Sequence[Component], connections: Sequence[Con
 
 def export_fmu(sc: Scenario, path: Path, fmus: dict[str, Path] | None = None,
                fmi_version: int = 2, record: Sequence[str] | None = None) -> Path:
-    """The scenario's system as one co-simulation FMU (FMI ``fmi_version``) at ``path``."""
+    """The scenario's system as one co-simulation FMU (FMI ``fmi_version``) at ``path``; its
+    default experiment is the scenario's (0 .. end time, in grid steps)."""
     comps, cons = scenario_system(sc, fmus)
-    return container_fmu(Path(path), comps, cons, sc.coupling, fmi_version, record)
+    description = (f"the closed loop of scenario {sc.name}: the controller, the Exudyn plant "
+                   f"and the trajectory source ({sc.coupling}), as one FMU container")
+    return container_fmu(Path(path), comps, cons, sc.coupling, fmi_version, record,
+                         stop_time=sc.end_time_s, description=description)
 
 
 def container_fmu(path: Path, components: Sequence[Component],
                   connections: Sequence[Connection], coupling: str = "gauss-seidel",
-                  fmi_version: int = 2, record: Sequence[str] | None = None) -> Path:
+                  fmi_version: int = 2, record: Sequence[str] | None = None,
+                  stop_time: float | None = None, description: str | None = None) -> Path:
     """An FMU container of ``components`` (FMI 2.0 CS FMUs) coupled as our master couples
-    them: grid step, order, multi-rate steps and parameters (see the module doc)."""
+    them: grid step, order, multi-rate steps and parameters (see the module doc). Every
+    recorded variable is an output (:func:`finish_container`)."""
     from fmu_manipulation_toolbox.assembly import AssemblyNode
 
     from fmus.multirate.build import wrap
@@ -119,9 +132,101 @@ def container_fmu(path: Path, components: Sequence[Component],
                               f"system: {exc}") from exc
         finally:
             toolbox.setLevel(level)
+        finish_container(work / path.name, components, record, stop_time, description)
         path.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(work / path.name, path)
     return path
+
+
+def finish_container(fmu: Path, components: Sequence[Component], record: Sequence[str],
+                     stop_time: float | None = None, description: str | None = None) -> None:
+    """The container's model description completed, in place:
+
+    * every recorded variable an output, the coupled ones too (the container declares them
+      local: a host that records outputs, Simulink or fmpy by default, would not show the
+      internal forces or the joint targets), with their initial unknowns;
+    * the unit of each variable that has one in its component's FMU, with the definitions;
+    * the default experiment's stop time ``stop_time`` (the scenario's), a description;
+    * nothing of the machine or the moment: no generation time, no user name as author,
+      the GUID (instantiation token) a hash of the rest, every zip entry at a fixed time.
+    """
+    import hashlib
+    import uuid
+    import zipfile
+
+    from fmpy import read_model_description
+    from lxml import etree
+
+    from fmus.buildtools import zip_entry
+
+    units = {}
+    for c in components:
+        for v in read_model_description(str(c.fmu)).modelVariables:
+            if getattr(v, "unit", None):
+                units[f"{c.name}.{v.name}"] = v.unit
+    with zipfile.ZipFile(fmu) as z:
+        entries = {n: z.read(n) for n in z.namelist()}
+    root = etree.fromstring(entries["modelDescription.xml"])
+    v2 = root.get("fmiVersion") == "2.0"
+    variables = list(root.find("ModelVariables"))
+    wanted, used = set(record), set()
+    exposed = []  # FMI 2.0: 1-based indices; 3.0: value references
+    for k, el in enumerate(variables):
+        name = el.get("name")
+        if name in wanted and el.get("causality") == "local":
+            el.set("causality", "output")
+            exposed.append(str(k + 1) if v2 else el.get("valueReference"))
+        value = el.find("Real") if v2 else (el if el.tag == "Float64" else None)
+        if value is not None and name in units:
+            value.set("unit", units[name])
+            used.add(units[name])
+    structure = root.find("ModelStructure")
+    if v2:
+        for tag in ("Outputs", "InitialUnknowns"):
+            block = structure.find(tag)
+            if block is None:
+                block = etree.SubElement(structure, tag)
+            have = [u.get("index") for u in block] + exposed
+            for u in list(block):
+                block.remove(u)
+            for index in sorted(set(have), key=int):
+                etree.SubElement(block, "Unknown", index=index)
+    else:
+        outs = [e for e in structure if e.tag == "Output"]
+        inits = [e for e in structure if e.tag == "InitialUnknown"]
+        for vr in exposed:
+            out = etree.Element("Output", valueReference=vr)
+            (outs[-1].addnext(out) if outs else structure.insert(0, out))
+            outs.append(out)
+            init = etree.Element("InitialUnknown", valueReference=vr)
+            (inits[-1].addnext(init) if inits else structure.append(init))
+            inits.append(init)
+    if used and root.find("UnitDefinitions") is None:
+        defs = etree.Element("UnitDefinitions")
+        for u in sorted(used):
+            etree.SubElement(defs, "Unit", name=u)
+        root.insert(list(root).index(root.find("CoSimulation")) + 1, defs)
+    experiment = root.find("DefaultExperiment")
+    if stop_time is not None and experiment is not None:
+        experiment.set("stopTime", repr(float(stop_time)))
+    root.attrib.pop("generationDateAndTime", None)
+    root.set("author", "redundant-pm-cosim")
+    if description:
+        root.set("description", description)
+    key = "guid" if v2 else "instantiationToken"
+    root.set(key, "")
+    digest = hashlib.sha256(etree.tostring(root))
+    for name in sorted(entries):
+        if name != "modelDescription.xml":
+            digest.update(name.encode() + entries[name])
+    root.set(key, "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}")
+    entries["modelDescription.xml"] = etree.tostring(root, xml_declaration=True,
+                                                     encoding="UTF-8")
+    tmp = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        for name in sorted(entries):
+            z.writestr(zip_entry(name, name.endswith("/bin/python3")), entries[name])
+    tmp.replace(fmu)
 
 
 def _start(value) -> str:
@@ -153,15 +258,23 @@ def python_host_env(base: dict | None = None) -> dict:
 
 
 def export(sc: Scenario, ssp: Path | None = None, fmu: Path | None = None,
-           fmi_version: int = 2, fmus: dict[str, Path] | None = None) -> list[Path]:
+           fmi_version: int = 2, fmus: dict[str, Path] | None = None,
+           slim: bool = False) -> list[Path]:
     """Write the package and/or the single FMU of a scenario (a single scenario, not a
-    family); returns the files written."""
+    family); returns the files written. The plant in them is the self-contained plant FMU
+    (fmus/plant/standalone: it carries its Python, any FMI host on Linux x86_64 runs it);
+    ``slim`` keeps the slim one of ``fmus`` (0.4 MB instead of 38 MB; the importing process
+    must provide Python 3.11 with exudyn, numpy and pythonfmu: fmus/plant/README.md)."""
     from .run import ensure_fmus
 
     if sc.family:
         raise ExportError(f"scenario {sc.name!r} is a family of {len(sc.family)} runs; export "
                          f"one of them (a file with one k_internal_n_per_mm)")
-    fmus = fmus or ensure_fmus()
+    fmus = dict(fmus or ensure_fmus())
+    if not slim:
+        from fmus.plant.standalone.build import ensure_standalone_plant_fmu
+
+        fmus["plant"] = ensure_standalone_plant_fmu()
     out = []
     if ssp is None and fmu is None:
         raise ExportError("nothing to write: give --ssp FILE, --fmu FILE or both")

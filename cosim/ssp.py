@@ -168,12 +168,14 @@ def write_ssp(path: Path, name: str, components: Sequence[Component],
     oms = _sub(_annotation(annotations, OMS_ANNOTATION), "oms", "Annotations")
     _sub(oms, "oms", "SimulationInformation", resultFile=f"{name}_res.csv",
          loggingInterval="0.0", bufferSize="10")
+    from fmus.buildtools import zip_entry  # fixed times: the same system, the same bytes
+
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("SystemStructure.ssd", etree.tostring(root, pretty_print=True,
-                                                          xml_declaration=True,
-                                                          encoding="UTF-8"))
+        zf.writestr(zip_entry("SystemStructure.ssd"),
+                    etree.tostring(root, pretty_print=True, xml_declaration=True,
+                                   encoding="UTF-8"))
         for c in components:
-            zf.write(c.fmu, f"resources/{c.name}.fmu")
+            zf.writestr(zip_entry(f"resources/{c.name}.fmu"), Path(c.fmu).read_bytes())
     return path
 
 

@@ -1,6 +1,7 @@
 """``python -m fmus build [--out DIR] [--force] [--no-plant]``: build the FMUs that are missing
-or out of date (the controller's and the trajectory source's FMI 2.0 and 3.0, the plant's),
-print their paths.
+or out of date (the controller's and the trajectory source's FMI 2.0 and 3.0, the plant's:
+slim, Plant.fmu and Plant_fmi3.fmu, and self-contained, Plant_standalone.fmu and
+Plant_standalone_fmi3.fmu), print their paths.
 
 ``python -m fmus reference`` rewrites the controller's reference result from models.control.
 """
@@ -33,9 +34,13 @@ def build(args: argparse.Namespace) -> int:
                   for k, v in ensure_trajectory_fmus(out, args.params, force=args.force).items()}
         if not args.no_plant:
             from .plant.build import ensure_plant_fmu
+            from .plant.standalone.build import ensure_standalone_plant_fmu
 
             paths["plant"] = ensure_plant_fmu(out, force=args.force)
             paths["plant_fmi3"] = ensure_plant_fmu(out, force=args.force, fmi_version=3)
+            for v in (2, 3):  # the self-contained ones (they carry their Python)
+                paths[f"plant_standalone_fmi{v}"] = ensure_standalone_plant_fmu(
+                    out, force=args.force, fmi_version=v)
     except BuildError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -38,12 +38,26 @@ def files_hash(files: Iterable[Path], extra: str = "", root: Path | None = None)
     return h.hexdigest()
 
 
+#: the time of every zip entry we write: the same sources give the same bytes, wherever and
+#: whenever they are built
+ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
+
+
+def zip_entry(name: str, executable: bool = False) -> zipfile.ZipInfo:
+    """A deflated zip entry at :data:`ZIP_EPOCH`, with Unix permissions."""
+    info = zipfile.ZipInfo(name, date_time=ZIP_EPOCH)
+    info.compress_type = zipfile.ZIP_DEFLATED
+    info.create_system = 3
+    info.external_attr = (0o100755 if executable else 0o100644) << 16
+    return info
+
+
 def zip_dir(src: Path, fmu: Path) -> None:
-    """Zip the contents of ``src`` (sorted, relative paths) into ``fmu``."""
+    """Zip the contents of ``src`` (sorted, relative paths, fixed times) into ``fmu``."""
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         for f in sorted(src.rglob("*")):
             if f.is_file():
-                z.write(f, f.relative_to(src).as_posix())
+                z.writestr(zip_entry(f.relative_to(src).as_posix()), f.read_bytes())
 
 
 def ensure_fresh(out: Path, name: str, digest: str, targets: list[Path],

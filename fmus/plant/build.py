@@ -20,14 +20,21 @@ pythonfmu can return only OK, Discard or Fatal; the shim returns the status the 
 
 from __future__ import annotations
 
-import re
 import shutil
 import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..buildtools import DEFAULT_OUT, ROOT, compile_shared, compiler, ensure_fresh, files_hash
+from ..buildtools import (
+    DEFAULT_OUT,
+    ROOT,
+    compile_shared,
+    compiler,
+    ensure_fresh,
+    files_hash,
+    zip_entry,
+)
 from ..cmodel import GLUE_DIR
 
 HERE = Path(__file__).parent
@@ -120,11 +127,32 @@ def ensure_plant_fmu(out_dir: str | Path | None = None, force: bool = False,
     return target
 
 
+def _installed_tool(tool: str) -> None:
+    """Make ``import pythonfmu`` (or pythonfmu3) the installed one. A slim plant FMU run in
+    this process puts its resources first on sys.path, and they carry a copy of the tool's
+    Python files without its libraries: a build after such a run would make an FMU without
+    binaries (and the copy is gone with the unpacked FMU)."""
+    import sys
+
+    def whole(folder: Path) -> bool:
+        return (folder / "resources" / "binaries").is_dir()
+
+    mod = sys.modules.get(tool)
+    if mod is None or whole(Path(mod.__file__).parent):
+        return
+    for name in [n for n in sys.modules if n == tool or n.startswith(f"{tool}.")]:
+        del sys.modules[name]
+    sys.path[:] = [p for p in sys.path
+                   if not (Path(p, tool, "__init__.py").exists() and not whole(Path(p, tool)))
+                   and not (p and not Path(p).exists())]
+
+
 def build(out_dir, fmi_version: int = 2) -> Path:
     """Build the plant FMU of that FMI version into ``out_dir`` and return its path."""
     import importlib
 
     flavour = FLAVOURS[fmi_version]
+    _installed_tool(flavour.tool)
     builder = importlib.import_module(flavour.builder).FmuBuilder
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -135,25 +163,18 @@ def build(out_dir, fmi_version: int = 2) -> Path:
         shim = compile_shared([flavour.shim], [GLUE_DIR / "fmi"],
                               Path(tmp) / "shim.so", libs=("-ldl",))
         path = out_dir / flavour.fmu_name
-        _finish(made, shim.read_bytes(), flavour)
+        _finish(made, shim.read_bytes(), flavour, source_hash(fmi_version))
         shutil.move(made, path)
     return path
 
 
-def _finish(fmu: Path, shim: bytes, flavour: Flavour) -> None:
-    """pythonfmu's FMU made whole: in FMI 2.0 ModelStructure/InitialUnknowns added (it requires
-    every output with initial="calculated" there), the status shim installed as the FMU's
-    library with pythonfmu's library beside it, the unshimmed Windows binary dropped."""
+def _finish(fmu: Path, shim: bytes, flavour: Flavour, digest: str) -> None:
+    """pythonfmu's FMU made whole: the model description completed (:func:`_describe`), the
+    status shim installed as the FMU's library with pythonfmu's library beside it, the
+    unshimmed Windows binary dropped, written in a fixed order with fixed times."""
     with zipfile.ZipFile(fmu) as z:
         entries = {n: z.read(n) for n in z.namelist()}
-    xml = entries["modelDescription.xml"].decode()
-    if 'fmiVersion="2.0"' in xml and "<InitialUnknowns>" not in xml:
-        outputs = re.search(r"<Outputs>(.*?)</Outputs>", xml, re.S)
-        if outputs is None:
-            raise RuntimeError(f"{fmu}: modelDescription.xml has no <Outputs>")
-        block = f"</Outputs>\n\t\t<InitialUnknowns>{outputs.group(1)}</InitialUnknowns>"
-        xml = xml.replace("</Outputs>", block, 1)
-        entries["modelDescription.xml"] = xml.encode()
+    entries["modelDescription.xml"] = _describe(entries["modelDescription.xml"], digest)
     lib = f"binaries/{flavour.platform}/Plant.so"
     entries[f"binaries/{flavour.platform}/{flavour.inner}"] = entries.pop(lib)
     entries[lib] = shim
@@ -161,6 +182,48 @@ def _finish(fmu: Path, shim: bytes, flavour: Flavour) -> None:
     entries = {n: d for n, d in entries.items() if not n.startswith(drop)}
     tmp = fmu.with_suffix(".tmp")
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, data in entries.items():
-            z.writestr(name, data)
+        for name in sorted(entries):
+            z.writestr(zip_entry(name), entries[name])
     tmp.replace(fmu)
+
+
+def _describe(xml: bytes, digest: str) -> bytes:
+    """pythonfmu's model description completed: in FMI 2.0 ModelStructure/InitialUnknowns
+    (it requires every output with initial="calculated" there); the unit of every physical
+    variable (the table's) with their UnitDefinitions; the GUID (instantiation token) from
+    the source hash and no generation time (the same sources, the same bytes)."""
+    from lxml import etree
+
+    from ..cmodel import token
+    from . import variables as table
+
+    root = etree.fromstring(xml)
+    v2 = root.get("fmiVersion") == "2.0"
+    root.attrib.pop("generationDateAndTime", None)
+    root.set("guid" if v2 else "instantiationToken", token(digest))
+    units = {v.name: v.unit for v in table.VARIABLES if v.unit}
+    used = set()
+    for el in root.find("ModelVariables"):
+        name = el.get("name")
+        if name not in units:
+            continue
+        real = el.find("Real") if v2 else (el if el.tag == "Float64" else None)
+        if real is not None:
+            real.set("unit", units[name])
+            used.add(units[name])
+    if used and root.find("UnitDefinitions") is None:
+        defs = etree.Element("UnitDefinitions")
+        for u in sorted(used):
+            etree.SubElement(defs, "Unit", name=u)
+        after = root.find("CoSimulation")
+        root.insert(list(root).index(after) + 1, defs)
+    structure = root.find("ModelStructure")
+    if v2 and structure is not None and structure.find("InitialUnknowns") is None:
+        outputs = structure.find("Outputs")
+        if outputs is None:
+            raise RuntimeError("modelDescription.xml has no <Outputs>")
+        initial = etree.Element("InitialUnknowns")
+        for u in outputs:
+            etree.SubElement(initial, "Unknown", index=u.get("index"))
+        outputs.addnext(initial)
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)

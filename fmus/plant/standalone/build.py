@@ -17,15 +17,21 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ...buildtools import DEFAULT_OUT, ROOT, compile_shared, compiler, ensure_fresh, files_hash
+from ...buildtools import (
+    DEFAULT_OUT,
+    ROOT,
+    compile_shared,
+    compiler,
+    ensure_fresh,
+    files_hash,
+    zip_entry,
+)
 from ...cmodel import GLUE_DIR
 
 HERE = Path(__file__).parent
 NAMES = {2: "Plant_standalone.fmu", 3: "Plant_standalone_fmi3.fmu"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 C_SOURCES = {2: ("fmi2_plant.c", "plant_process.c"), 3: ("fmi3_plant.c", "plant_process.c")}
-#: the zip entries' time (fixed: the same sources give the same bytes)
-EPOCH = (1980, 1, 1, 0, 0, 0)
 
 
 def _sources(fmi_version: int) -> list[Path]:
@@ -57,14 +63,6 @@ def ensure_standalone_plant_fmu(out_dir: str | Path | None = None, force: bool =
     return target
 
 
-def _zip_info(name: str, executable: bool = False) -> zipfile.ZipInfo:
-    info = zipfile.ZipInfo(name, date_time=EPOCH)
-    info.compress_type = zipfile.ZIP_DEFLATED
-    info.create_system = 3  # Unix: the mode below is honoured by unzip
-    info.external_attr = (0o100755 if executable else 0o100644) << 16
-    return info
-
-
 def build(out_dir, fmi_version: int = 2, runtime_cache: Path | None = None) -> Path:
     """Build the self-contained plant FMU of that FMI version into ``out_dir``."""
     from .. import build as slim
@@ -93,9 +91,9 @@ def build(out_dir, fmi_version: int = 2, runtime_cache: Path | None = None) -> P
         path = out_dir / NAMES[fmi_version]
         with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
             for f in entries:
-                z.writestr(_zip_info(f.relative_to(tree).as_posix()), f.read_bytes())
+                z.writestr(zip_entry(f.relative_to(tree).as_posix()), f.read_bytes())
             for f in sorted(p for p in runtime.rglob("*") if p.is_file()):
                 rel = f.relative_to(runtime).as_posix()
-                z.writestr(_zip_info(f"resources/python/{rel}", rel == "bin/python3"),
+                z.writestr(zip_entry(f"resources/python/{rel}", rel == "bin/python3"),
                            f.read_bytes())
     return path
