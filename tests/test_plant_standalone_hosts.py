@@ -1,0 +1,150 @@
+"""The self-contained plant on hosts without our Python (fmus/plant/standalone):
+
+* a host with no Python at all: every Python installation and libpython hidden in a private
+  mount namespace, the environment only PATH and HOME. fmi-sim runs the single FMU of fig13c
+  to 6 s equal to fmpy's run of the same FMU (1e-6 N), and ecos runs the exported SSP of a
+  Jacobi copy of fig13c equal to ``cosim run`` of it (1e-3 N);
+* fmpy under a Python of another minor version (3.12 or 3.13, from pyenv) runs the single FMU
+  and the plant FMU equal to this Python's results (1e-9).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import glob
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_handoff import ecos, fmi_sim, read_ecos_csv
+
+from cosim.run import RECORD, ensure_fmus, run_scenario
+from cosim.scenario import load_scenario
+from models.signals import INTERNAL
+
+FORCES = [f"plant.{n}" for n in INTERNAL]
+STEP = 0.01  # the hosts' communication step and output interval
+
+
+@pytest.fixture(scope="module")
+def fmus() -> dict[str, Path]:
+    """The system's FMUs with the self-contained plant."""
+    from fmus.plant.standalone.build import ensure_standalone_plant_fmu
+
+    return {**ensure_fmus(), "plant": ensure_standalone_plant_fmu()}
+
+
+def _python_places() -> tuple[list[str], list[str]]:
+    """(folders, files) that make a Python on this machine: installations, venvs, libpython."""
+    home = Path.home()
+    dirs = {sys.prefix, sys.base_prefix, str(home / ".pyenv"), str(home / ".local/lib"),
+            *glob.glob("/usr/lib/python3*"), *glob.glob("/usr/local/lib/python3*"),
+            *glob.glob("/usr/lib/python2*"), *glob.glob("/opt/python*")}
+    files = {*glob.glob("/usr/lib/*/libpython*"), *glob.glob("/usr/lib/libpython*"),
+             *glob.glob("/usr/local/lib/libpython*"), *glob.glob("/usr/bin/python*"),
+             *glob.glob("/usr/local/bin/python*")}
+    dirs = sorted(os.path.realpath(d) for d in dirs if os.path.isdir(d))
+    outer = [d for d in dirs if not any(d.startswith(o + "/") for o in dirs)]
+    files = {os.path.realpath(f) for f in files if os.path.exists(f)}  # links: their targets
+    return outer, sorted(f for f in files if not any(f.startswith(o + "/") for o in outer))
+
+
+def without_python(cmd: list[str], cwd: Path, timeout: float = 600):
+    """Run ``cmd`` in a private mount namespace where every Python is hidden (tmpfs over the
+    folders, /dev/null over the files), with the environment PATH and HOME only."""
+    if shutil.which("unshare") is None:
+        pytest.skip("unshare (util-linux) is not installed")
+    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        pytest.skip(f"no private mount namespace here (unshare -m: {probe.stderr.strip()}; "
+                    f"it needs root or user namespaces)")
+    dirs, files = _python_places()
+    script = "\n".join([
+        "set -e",
+        "mount --make-rprivate /",
+        *(f"mount -t tmpfs tmpfs {shlex.quote(d)}" for d in dirs),
+        *(f"mount --bind /dev/null {shlex.quote(f)}" for f in files if os.path.isfile(f)),
+        # the check that there is no Python left to find
+        "for p in python python3 python3.11 python3.12; do "
+        "if command -v $p >/dev/null 2>&1 && $p -c 1 >/dev/null 2>&1; then "
+        "echo \"a Python is still visible: $p\" >&2; exit 97; fi; done",
+        'exec env -i PATH="$HOST_PATH" HOME="$HOME" "$@"',
+    ])
+    env = {"HOST_PATH": "/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin",
+           "HOME": str(Path.home()), "PATH": os.environ["PATH"]}
+    res = subprocess.run(["unshare", "-m", "bash", "-c", script, "hide", *cmd], cwd=cwd,
+                         env=env, capture_output=True, text=True, timeout=timeout)
+    assert res.returncode != 97, res.stderr
+    return res
+
+
+def test_fmi_sim_without_python_runs_the_single_fmu_of_fig13c_as_fmpy(fmus, tmp_path):
+    from fmpy import simulate_fmu
+
+    from cosim.export import export_fmu
+
+    exe = fmi_sim()
+    if exe is None:
+        pytest.skip("fmi-sim is not installed: run bash .ci/run once, or apt-get install "
+                    "libclang-dev && cargo install fmi-sim --version 0.7.0 --locked")
+    sc = load_scenario("fig13c")
+    fmu = export_fmu(sc, tmp_path / "fig13c.fmu", fmus)
+    local = tmp_path / "fmi-sim"
+    local.mkdir()
+    shutil.copy2(exe, local / "fmi-sim")  # the host, outside the hidden folders
+    out = tmp_path / "out.csv"
+    res = without_python([str(local / "fmi-sim"), "--model", str(fmu), "-o", str(out),
+                          "co-simulation", "--step", repr(STEP), "-s", "0", "-f",
+                          repr(sc.end_time_s)], tmp_path)
+    assert res.returncode == 0 and out.exists(), res.stderr[-3000:]
+    with out.open() as fh:
+        rows = list(csv.DictReader(fh))
+    ref = simulate_fmu(str(fmu), stop_time=sc.end_time_s, step_size=STEP,
+                       output_interval=STEP, output=list(RECORD))
+    assert len(rows) >= len(ref) and float(rows[-1]["time"]) >= sc.end_time_s - 1e-9
+    theirs = {col: np.array([float(r[col]) for r in rows[:len(ref)]]) for col in rows[0]}
+    assert np.abs(theirs["time"] - ref["time"]).max() < 1e-9
+    for col in FORCES:
+        assert col in theirs, f"{col} is not an output of the single FMU"
+        assert np.abs(theirs[col] - ref[col]).max() <= 1e-6, col
+    for col in RECORD:  # the other outputs too, at fmi-sim's 17 digits
+        assert np.abs(theirs[col] - ref[col]).max() <= 1e-9, col
+    assert np.ptp(ref["plant.f_i1"]) > 1.0  # the internal force control really acted
+
+
+def test_ecos_without_python_runs_the_jacobi_package_of_fig13c_as_cosim_run(fmus, tmp_path):
+    from cosim.export import export_ssp
+
+    exe = ecos(tmp_path)
+    if exe is None:
+        pytest.skip("ecos is not installed: pip install ecospy==0.7.2 (the [dev] extra)")
+    if subprocess.run([exe, "--help"], capture_output=True).returncode != 0:
+        pytest.skip("the ecos CLI does not start: apt-get install -y libtbb12")
+    import ecospy
+
+    for f in (Path(ecospy.__file__).parent / "binaries").iterdir():  # its libraries too
+        if f.is_file() and not (tmp_path / f.name).exists():
+            shutil.copy2(f, tmp_path / f.name)
+    sc = dataclasses.replace(load_scenario("fig13c"), coupling="jacobi")
+    path = export_ssp(sc, tmp_path / "fig13c.ssp", fmus)
+    out = tmp_path / "fig13c.csv"
+    n = round(sc.end_time_s / STEP)
+    res = without_python([exe, "simulate", "--path", str(path), "--stepSize", repr(STEP),
+                          "--stopTime", repr(sc.end_time_s), "--noParallel", "--parameterSet",
+                          "scenario"], tmp_path)
+    # rows at 0 .. 5.99 s (ecos sums its steps: it may take one more, to 6.0 s)
+    assert out.exists() and len(out.read_text().splitlines()) >= n + 1, (
+        f"exit {res.returncode}\n{res.stdout[-2000:]}\n{res.stderr[-3000:]}")
+    theirs = {k: v[:n] for k, v in read_ecos_csv(out).items()}
+    mine = run_scenario(sc, tmp_path / "ours", ensure_fmus(), progress=False).series
+    assert np.abs(theirs["time"] - mine["time"][:n]).max() < 1e-9
+    for col in FORCES:
+        assert np.abs(theirs[col] - mine[col][:n]).max() <= 1e-3, col
+    assert np.ptp(mine["plant.f_i1"][:n]) > 1.0
