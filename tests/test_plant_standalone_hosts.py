@@ -18,6 +18,7 @@ import shlex
 import shutil
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -147,3 +148,93 @@ def test_ecos_without_python_runs_the_jacobi_package_of_fig13c_as_cosim_run(fmus
     for col in FORCES:
         assert np.abs(theirs[col] - mine[col][:n]).max() <= 1e-3, col
     assert np.ptp(mine["plant.f_i1"][:n]) > 1.0
+
+
+OTHER_MINORS = ("3.12", "3.13")
+OTHER_RUN = textwrap.dedent("""
+    # the single FMU and the plant FMU in this (other) Python's fmpy; columns to an .npz
+    import json, sys
+    import numpy as np
+    from fmpy import simulate_fmu
+    single, plant, out, record, outputs = sys.argv[1:6]
+    res = {}
+    r = simulate_fmu(single, stop_time=0.4, step_size=0.01, output_interval=0.01,
+                     output=json.loads(record))
+    res.update({"single:" + n: r[n] for n in r.dtype.names})
+    r = simulate_fmu(plant, stop_time=0.3, output_interval=0.02, output=json.loads(outputs),
+                     start_values={"z0_m": 0.09, "eta0_rad": 0.1})
+    res.update({"plant:" + n: r[n] for n in r.dtype.names})
+    np.savez(out, **res)
+    print(sys.version.split()[0])
+""")
+
+
+def _other_python() -> str | None:
+    """An interpreter of another minor version than this one: pyenv's, else on PATH."""
+    roots = [os.environ.get("PYENV_ROOT", ""), str(Path.home() / ".pyenv")]
+    for minor in OTHER_MINORS:
+        if minor == f"{sys.version_info.major}.{sys.version_info.minor}":
+            continue
+        for root in filter(None, roots):
+            found = sorted(glob.glob(f"{root}/versions/{minor}.*/bin/python{minor}"))
+            if found:
+                return found[-1]
+        if shutil.which(f"python{minor}"):
+            return shutil.which(f"python{minor}")
+    return None
+
+
+@pytest.fixture(scope="module")
+def other_python(tmp_path_factory) -> str:
+    """A venv of another Python minor version with fmpy (this one's version) and numpy,
+    kept under build/hosts/ (made once: ~30 s with pip's cache)."""
+    from importlib.metadata import version
+
+    from fmus.buildtools import DEFAULT_OUT
+
+    exe = _other_python()
+    if exe is None:
+        pytest.skip(f"no Python {' or '.join(OTHER_MINORS)} here (pyenv install 3.12)")
+    minor = subprocess.run([exe, "-c", "import sys; print(*sys.version_info[:2], sep='.')"],
+                           capture_output=True, text=True, check=True).stdout.strip()
+    venv = DEFAULT_OUT.parent / "hosts" / f"python{minor}"
+    python = venv / "bin" / "python"
+    if not python.exists():
+        subprocess.run([exe, "-m", "venv", "--clear", str(venv)], check=True)
+        res = subprocess.run([str(python), "-m", "pip", "install", "-q",
+                              f"fmpy=={version('fmpy')}", "numpy"], capture_output=True,
+                             text=True)
+        if res.returncode != 0:
+            shutil.rmtree(venv, ignore_errors=True)
+            raise AssertionError(f"pip install fmpy numpy in Python {minor}:\n"
+                                 f"{res.stdout[-1500:]}{res.stderr[-1500:]}")
+    return str(python)
+
+
+def test_fmpy_of_another_python_runs_the_single_fmu_and_the_plant_as_this_one(fmus, tmp_path,
+                                                                              other_python):
+    import json
+
+    from fmpy import simulate_fmu
+
+    from cosim.export import export_fmu
+    from models.signals import JOINTS, POSE
+
+    sc = dataclasses.replace(load_scenario("fig13c"), end_time_s=0.4, move_time_s=0.4)
+    single = export_fmu(sc, tmp_path / "single.fmu", fmus)
+    outputs = [*JOINTS, *INTERNAL, *POSE]
+    out = tmp_path / "other.npz"
+    res = subprocess.run([other_python, "-c", OTHER_RUN, str(single), str(fmus["plant"]),
+                          str(out), json.dumps(list(RECORD)), json.dumps(outputs)],
+                         capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert not res.stdout.strip().startswith("3.11")
+    other = np.load(out)
+    ours_single = simulate_fmu(str(single), stop_time=0.4, step_size=0.01, output_interval=0.01,
+                               output=list(RECORD))
+    ours_plant = simulate_fmu(str(fmus["plant"]), stop_time=0.3, output_interval=0.02,
+                              output=outputs, start_values={"z0_m": 0.09, "eta0_rad": 0.1})
+    for prefix, ref in (("single:", ours_single), ("plant:", ours_plant)):
+        for col in ref.dtype.names:
+            assert np.abs(other[prefix + col] - ref[col]).max() <= 1e-9, prefix + col
+    assert np.ptp(ours_plant["z"]) > 1e-4 and np.ptp(ours_single["plant.f_i1"]) > 0.1
