@@ -238,3 +238,43 @@ def test_fmpy_of_another_python_runs_the_single_fmu_and_the_plant_as_this_one(fm
         for col in ref.dtype.names:
             assert np.abs(other[prefix + col] - ref[col]).max() <= 1e-9, prefix + col
     assert np.ptp(ours_plant["z"]) > 1e-4 and np.ptp(ours_single["plant.f_i1"]) > 0.1
+
+
+SLIM_SAYS = r"Plant FMU \(slim\): (this process has no Python|this process runs Python 3\.1[2-9])"
+
+
+def test_the_slim_plant_on_a_host_without_its_python_says_what_is_missing(tmp_path,
+                                                                          other_python):
+    """fmi-sim and ecos with neither libpython nor the venv given, fmpy under another Python:
+    each instantiation fails with the message (on the host's logger and on stderr) of what is
+    missing and what to do, instead of running on with the plant's variables 0.0."""
+    import re
+
+    from cosim.export import export_ssp
+
+    slim = ensure_fmus()
+    bare = {"PATH": "/usr/bin:/bin", "HOME": str(Path.home())}
+    said = {}
+    exe = fmi_sim()
+    if exe is not None:
+        res = subprocess.run([exe, "--model", str(slim["plant"]), "-o", str(tmp_path / "o.csv"),
+                              "co-simulation", "-s", "0", "-f", "0.04", "--step", "0.02"],
+                             env=bare, capture_output=True, text=True, timeout=120)
+        said["fmi-sim"] = (res.returncode != 0, res.stderr)
+    ecos_exe = ecos(tmp_path)
+    if ecos_exe is not None:
+        sc = dataclasses.replace(load_scenario("fig13c"), end_time_s=0.05, move_time_s=0.05)
+        path = export_ssp(sc, tmp_path / "slim.ssp", slim)
+        res = subprocess.run([ecos_exe, "simulate", "--path", str(path), "--stepSize", "0.01",
+                              "--stopTime", "0.05", "--noParallel"], env=bare, cwd=tmp_path,
+                             capture_output=True, text=True, timeout=120)
+        said["ecos"] = (True, res.stdout + res.stderr)  # ecos itself runs on (exit 0)
+    code = f"from fmpy import simulate_fmu; simulate_fmu({str(slim['plant'])!r}, stop_time=0.04)"
+    res = subprocess.run([other_python, "-c", code], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path)
+    said["fmpy (other Python)"] = (res.returncode != 0, res.stderr)
+    assert said, "no host to try"
+    for host, (failed, text) in said.items():
+        assert failed, f"{host} ran the slim plant without its Python"
+        assert re.search(SLIM_SAYS, text), f"{host} said:\n{text[-2000:]}"
+        assert "Plant_standalone.fmu" in text and "requirements.txt" in text, host

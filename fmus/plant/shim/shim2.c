@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "slim_needs.h"
 
 #define INNER_NAME "pythonfmu-export.so"
 
@@ -59,11 +60,19 @@ static int load(const fmi2CallbackFunctions *f, fmi2String name)
     char *slash = strrchr(path, '/');
     snprintf(slash ? slash + 1 : path, sizeof path - (slash ? (size_t)(slash + 1 - path) : 0),
              "%s", INNER_NAME);
+    char why[512], msg[2048];
+    if (slim_unusable(why, sizeof why)) {
+        slim_say(msg, sizeof msg, why);
+        if (f && f->logger)
+            f->logger(f->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "%s", msg);
+        return 0;
+    }
     lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
+        snprintf(why, sizeof why, "cannot load %.200s: %.250s", path, dlerror());
+        slim_say(msg, sizeof msg, why);
         if (f && f->logger)
-            f->logger(f->componentEnvironment, name, fmi2Fatal, "logStatusFatal",
-                      "cannot load %s: %s", path, dlerror());
+            f->logger(f->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "%s", msg);
         return 0;
     }
 #define X(n) p_##n = (n##TYPE *)dlsym(lib, #n); if (!p_##n) return 0;
@@ -124,7 +133,16 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     c->name = strdup(name ? name : "");
     /* pythonfmu forwards log messages only with logging on: always on, filtered here */
     c->inner = p_fmi2Instantiate(name, type, guid, resources, &c->mine, visible, fmi2True);
-    if (!c->inner) { free(c->name); free(c); return NULL; }
+    if (!c->inner) {
+        char msg[2048];
+        slim_say(msg, sizeof msg, "pythonfmu could not instantiate the plant (an import in "
+                 "the host's Python failed: a package missing or of another version)");
+        if (f->logger)
+            f->logger(f->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "%s", msg);
+        free(c->name);
+        free(c);
+        return NULL;
+    }
     return c;
 }
 

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "fmi3Functions.h"
+#include "slim_needs.h"
 
 #define INNER_NAME "pythonfmu3-export.so"
 
@@ -119,9 +120,15 @@ static int load(fmi3InstanceEnvironment env, fmi3LogMessageCallback log)
     char *slash = strrchr(path, '/');
     size_t used = slash ? (size_t)(slash + 1 - path) : 0;
     snprintf(path + used, sizeof path - used, "%s", INNER_NAME);
+    char why[512], msg[2048];
+    if (slim_unusable(why, sizeof why)) {
+        if (log) log(env, fmi3Fatal, "logStatusFatal", slim_say(msg, sizeof msg, why));
+        return 0;
+    }
     lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
-        if (log) log(env, fmi3Fatal, "logStatusFatal", dlerror());
+        snprintf(why, sizeof why, "cannot load %.200s: %.250s", path, dlerror());
+        if (log) log(env, fmi3Fatal, "logStatusFatal", slim_say(msg, sizeof msg, why));
         return 0;
     }
     /* every function is looked up; one the inner library lacks stays NULL (Error on call) */
@@ -179,7 +186,14 @@ fmi3Instance fmi3InstantiateCoSimulation(
         instanceName, instantiationToken, resourcePath, visible, fmi3True, eventModeUsed,
         earlyReturnAllowed, requiredIntermediateVariables, nRequiredIntermediateVariables, c,
         shim_log, intermediateUpdate);
-    if (!c->inner) { free(c); return NULL; }
+    if (!c->inner) {
+        char msg[2048];
+        slim_say(msg, sizeof msg, "pythonfmu3 could not instantiate the plant (an import in "
+                 "the host's Python failed: a package missing or of another version)");
+        if (logMessage) logMessage(instanceEnvironment, fmi3Fatal, "logStatusFatal", msg);
+        free(c);
+        return NULL;
+    }
     return c;
 }
 
