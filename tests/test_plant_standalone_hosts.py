@@ -278,3 +278,33 @@ def test_the_slim_plant_on_a_host_without_its_python_says_what_is_missing(tmp_pa
         assert failed, f"{host} ran the slim plant without its Python"
         assert re.search(SLIM_SAYS, text), f"{host} said:\n{text[-2000:]}"
         assert "Plant_standalone.fmu" in text and "requirements.txt" in text, host
+
+
+ONLY_REQUIREMENTS = textwrap.dedent("""
+    # fmpy on the FMI 3.0 slim plant with the installed pythonfmu (FMI 2.0) hidden: the
+    # environment holds what the FMU's requirements.txt lists (exudyn, numpy, pythonfmu3)
+    import importlib.abc, importlib.machinery, site, sys
+    SITE = tuple(site.getsitepackages())
+    class Hidden(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path, target=None):
+            if name.split(".")[0] != "pythonfmu":
+                return None
+            spec = importlib.machinery.PathFinder.find_spec(name, path)
+            if spec is not None and (spec.origin or "").startswith(SITE):
+                raise ModuleNotFoundError(f"No module named {name!r} (hidden)")
+            return spec
+    sys.meta_path.insert(0, Hidden())
+    from fmpy import simulate_fmu
+    r = simulate_fmu(sys.argv[1], stop_time=0.06, output_interval=0.02, output=["f_i1"])
+    print(r["f_i1"][-1])
+""")
+
+
+def test_the_fmi3_slim_plant_carries_what_its_requirements_do_not_list(tmp_path):
+    from fmus.plant.build import ensure_plant_fmu
+
+    fmu = ensure_plant_fmu(fmi_version=3)
+    res = subprocess.run([sys.executable, "-c", ONLY_REQUIREMENTS, str(fmu)],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert abs(float(res.stdout.split()[-1])) > 1.0  # a real internal force

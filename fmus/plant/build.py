@@ -88,9 +88,18 @@ def _stage(tmp: Path, flavour: Flavour) -> list[Path]:
     (fmus / "__init__.py").write_text('"""Plant FMU runtime (subset of the fmus package)."""\n')
     for name in RUNTIME:
         shutil.copy2(HERE / name, fmus / "plant" / name)
+    extra = []
+    if flavour.tool == "pythonfmu3":  # the plant's code shared with FMI 2.0 imports pythonfmu
+        import pythonfmu
+
+        dep = tmp / "pythonfmu"  # its Python files, as pythonfmu carries itself in Plant.fmu
+        dep.mkdir()
+        for f in sorted(Path(pythonfmu.__file__).parent.glob("*.py")):
+            shutil.copy2(f, dep)
+        extra.append(dep)
     req = tmp / "requirements.txt"
     req.write_text("".join(f"{d}=={version(d)}\n" for d in (*REQUIREMENTS, flavour.tool)))
-    return [models, fmus, req]
+    return [models, fmus, *extra, req]
 
 
 def _sources() -> list[Path]:
@@ -108,7 +117,7 @@ def source_hash(fmi_version: int = 2) -> str:
     pinned requirements and the compiler."""
     from importlib.metadata import version
 
-    tools = (*REQUIREMENTS, FLAVOURS[fmi_version].tool)
+    tools = (*REQUIREMENTS, "pythonfmu", FLAVOURS[fmi_version].tool)  # FMI 3 carries both
     pins = " ".join(f"{d}=={version(d)}" for d in tools)
     return files_hash(_sources(), extra=f"fmi{fmi_version} {pins} {compiler()}", root=ROOT)
 
