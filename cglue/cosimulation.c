@@ -111,12 +111,25 @@ MStatus cs_do_step(Instance *inst, double t, double h) {
     return worst;
 }
 
+/* What a get reads. In initialization mode the outputs are initial unknowns (FMI: a host may
+ * read them there): the values ExitInitializationMode will give, from the parameters and
+ * inputs set so far, taken on a copy (nothing is decided before ExitInitializationMode). */
+static const ModelData *view(Instance *inst, ModelData *copy) {
+    if (inst->state == S_INITIALIZATION_MODE) {
+        const Logger quiet = {NULL, NULL};  /* its errors are ExitInitializationMode's */
+        *copy = inst->m;
+        if (model_initialize(copy, inst->start_time, &quiet) <= M_WARNING) return copy;
+    }
+    return &inst->m;
+}
+
 MStatus cs_get_real(Instance *inst, unsigned vr, double *value) {
+    ModelData copy;
     if (vr == vr_time) {
         *value = inst->time;
         return M_OK;
     }
-    return model_get_real(&inst->m, vr, value, &inst->logger);
+    return model_get_real(view(inst, &copy), vr, value, &inst->logger);
 }
 
 MStatus cs_set_real(Instance *inst, unsigned vr, double value) {
@@ -124,7 +137,8 @@ MStatus cs_set_real(Instance *inst, unsigned vr, double value) {
 }
 
 MStatus cs_get_integer(Instance *inst, unsigned vr, int *value) {
-    return model_get_integer(&inst->m, vr, value, &inst->logger);
+    ModelData copy;
+    return model_get_integer(view(inst, &copy), vr, value, &inst->logger);
 }
 
 MStatus cs_set_integer(Instance *inst, unsigned vr, int value) {
@@ -132,7 +146,8 @@ MStatus cs_set_integer(Instance *inst, unsigned vr, int value) {
 }
 
 MStatus cs_get_boolean(Instance *inst, unsigned vr, int *value) {
-    return model_get_boolean(&inst->m, vr, value, &inst->logger);
+    ModelData copy;
+    return model_get_boolean(view(inst, &copy), vr, value, &inst->logger);
 }
 
 MStatus cs_set_boolean(Instance *inst, unsigned vr, int value) {

@@ -250,11 +250,23 @@ def test_build_command_calls_the_plant_build(tmp_path, monkeypatch, capsys):
         calls.append((Path(out_dir), fmi_version))
         return Path(out_dir) / ("Plant.fmu" if fmi_version == 2 else "Plant_fmi3.fmu")
 
+    def ensure_standalone_plant_fmu(out_dir, force=False, fmi_version=2):
+        calls.append((Path(out_dir), f"standalone {fmi_version}"))
+        return Path(out_dir) / ("Plant_standalone.fmu" if fmi_version == 2
+                                else "Plant_standalone_fmi3.fmu")
+
+    import fmus.plant.standalone.build as standalone_build
+
     monkeypatch.setattr(plant_build, "ensure_plant_fmu", ensure_plant_fmu)
+    monkeypatch.setattr(standalone_build, "ensure_standalone_plant_fmu",
+                        ensure_standalone_plant_fmu)
     assert main(["build", "--out", str(tmp_path)]) == 0
-    assert calls == [(tmp_path, 2), (tmp_path, 3)]  # the plant in FMI 2.0 and 3.0
-    assert capsys.readouterr().out.split()[-2:] == [str(tmp_path / "Plant.fmu"),
-                                                    str(tmp_path / "Plant_fmi3.fmu")]
+    # the plant in FMI 2.0 and 3.0, slim and self-contained
+    assert calls == [(tmp_path, 2), (tmp_path, 3), (tmp_path, "standalone 2"),
+                     (tmp_path, "standalone 3")]
+    assert capsys.readouterr().out.split()[-4:] == [
+        str(tmp_path / n) for n in ("Plant.fmu", "Plant_fmi3.fmu", "Plant_standalone.fmu",
+                                    "Plant_standalone_fmi3.fmu")]
     calls.clear()
     assert main(["build", "--out", str(tmp_path), "--no-plant"]) == 0
     assert calls == []
