@@ -21,8 +21,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fmus.controller.build import build_driver, ensure_controller_fmus  # noqa: E402
-from fmus.controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS  # noqa: E402
+from controller.build import build_driver, ensure_controller_fmus  # noqa: E402
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS  # noqa: E402
 from fmus.slave import FMUSlave  # noqa: E402
 from models.parameters import load_params  # noqa: E402
 

@@ -15,7 +15,6 @@
  * Bad input (non-finite, unreachable, joint limit, singular) holds the last valid targets
  * and reports a warning naming the input; the outputs never become NaN. */
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -24,7 +23,6 @@
 #define PI 3.14159265358979323846
 #define MSG_LEN 512
 
-static const char *const NAMES[] = VARIABLE_NAMES;
 static const char *const JOINTS[N_JOINTS] = {"theta_11", "theta_12", "theta_21", "theta_22",
                                              "theta_31", "theta_32", "phi_1", "phi_2", "phi_3"};
 static const double SIDE[2] = {-1.0, 1.0};           /* motor j at u = SIDE[j] d */
@@ -35,20 +33,6 @@ typedef char check_force_vrs[(vr_f_i3 - vr_f_i1 == 2) ? 1 : -1];
 typedef char check_joint_vrs[(vr_phi_3_target - vr_theta_11_target == 8) ? 1 : -1];
 typedef char check_dpi_vrs[(vr_dP_i3 - vr_dP_i1 == 2) ? 1 : -1];
 typedef char check_k_vrs[(vr_k_i3_n_per_mm - vr_k_i1_n_per_mm == 2) ? 1 : -1];
-
-void model_log(const Logger *log, MStatus status, const char *fmt, ...) {
-    char buf[MSG_LEN];
-    va_list ap;
-    if (!log || !log->fn) return;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    log->fn(log->ctx, status, buf);
-}
-
-const char *model_variable_name(unsigned vr) {
-    return vr < N_VARIABLES ? NAMES[vr] : "?";
-}
 
 void model_defaults(ModelData *m) {
     memset(m, 0, sizeof *m);
@@ -237,7 +221,7 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
         if (!isfinite(x)) {
             m->status = ST_HELD_NONFINITE;
             model_log(log, M_WARNING, "input %s = %g is not finite; holding the last valid "
-                      "joint targets", NAMES[vr_x_target + i], x);
+                      "joint targets", model_variable_name(vr_x_target + i), x);
             return M_WARNING;
         }
     }
@@ -316,7 +300,7 @@ MStatus model_initialize(ModelData *m, double t, const Logger *log) {
 static MStatus unexpected(unsigned vr, const char *type, const Logger *log) {
     if (vr < N_VARIABLES)
         model_log(log, M_ERROR, "variable %s (value reference %u) is not of type %s",
-                  NAMES[vr], vr, type);
+                  model_variable_name(vr), vr, type);
     else
         model_log(log, M_ERROR, "Unexpected value reference: %u", vr);
     return M_ERROR;
@@ -373,8 +357,8 @@ MStatus model_get_boolean(const ModelData *m, unsigned vr, int *value, const Log
 
 static MStatus refuse(unsigned vr, double value, const char *allowed, double keep,
                       const Logger *log) {
-    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", NAMES[vr], value,
-              allowed, keep);
+    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", model_variable_name(vr),
+              value, allowed, keep);
     return M_ERROR;
 }
 
@@ -383,7 +367,7 @@ static MStatus set_fixed(double *slot, unsigned vr, double value, int positive, 
                          const Logger *log) {
     if (initialized) {
         model_log(log, M_ERROR, "%s is a fixed parameter: set it before "
-                  "ExitInitializationMode", NAMES[vr]);
+                  "ExitInitializationMode", model_variable_name(vr));
         return M_ERROR;
     }
     if (!isfinite(value) || (positive && !(value > 0.0)))
@@ -395,7 +379,7 @@ static MStatus set_fixed(double *slot, unsigned vr, double value, int positive, 
 
 static MStatus not_settable(unsigned vr, const Logger *log) {
     model_log(log, M_ERROR, "variable %s (value reference %u) is an output or the time; it "
-              "cannot be set", NAMES[vr], vr);
+              "cannot be set", model_variable_name(vr), vr);
     return M_ERROR;
 }
 

@@ -25,7 +25,7 @@ from .run import INTERNAL, JOINTS, POSE
 
 
 def _status_names() -> dict[int, str]:
-    from fmus.controller.variables import STATUS_CODES
+    from controller.variables import STATUS_CODES
 
     return {code: name.lower().replace("_", " ") for name, (code, _) in STATUS_CODES.items()}
 

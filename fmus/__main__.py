@@ -22,8 +22,9 @@ def add_build_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def build(args: argparse.Namespace) -> int:
+    from controller.build import ensure_controller_fmus
+
     from .buildtools import DEFAULT_OUT, BuildError
-    from .controller.build import ensure_controller_fmus
     from .trajectory.build import ensure_trajectory_fmus
 
     out = args.out or DEFAULT_OUT
@@ -53,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
                                      "from the Python reference (after a deliberate change)")
     args = parser.parse_args(argv)
     if args.command == "reference":
-        from .controller.reference import write_reference
+        from controller.reference import write_reference
 
         for path in write_reference():
             print(path)

@@ -17,7 +17,8 @@ def ensure_fmus(out_dir: str | Path | None = None, force: bool = False,
     """Up-to-date FMUs of the system, built where needed: {"fmi2", "fmi3"} (the controller),
     {"trajectory_fmi2", "trajectory_fmi3"} (the trajectory source) and the plant's of the FMI
     versions in ``plant``: "plant" (2.0), "plant_fmi3"."""
-    from .controller.build import ensure_controller_fmus
+    from controller.build import ensure_controller_fmus
+
     from .trajectory.build import ensure_trajectory_fmus
 
     out = Path(out_dir) if out_dir is not None else DEFAULT_OUT

@@ -4,7 +4,9 @@ An FMU is rebuilt when it is missing or when the hash of what it is built from c
 (sources, generators, parameter files, tool versions): the hash is kept in a stamp file
 beside the FMUs, and the build runs under a file lock in a temporary folder, so parallel
 workers never see a half-written FMU. Each FMU has its own build module
-(:mod:`fmus.controller.build`, :mod:`fmus.plant.build`); ``python -m fmus build`` builds all.
+(:mod:`controller.build`, :mod:`fmus.plant.build`); ``python -m fmus build`` builds all.
+Every build reads its sources from its own package (``Path(__file__)``), so an installed copy
+builds like the checkout; :data:`DEFAULT_OUT` is where the FMUs go.
 """
 
 from __future__ import annotations
@@ -20,8 +22,20 @@ import zipfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_OUT = ROOT / "build" / "fmus"
+
+def default_out() -> Path:
+    """Where built FMUs go: ``build/fmus/`` of the checkout when the packages run from one
+    (the folder beside ``pyproject.toml``), else, for an installed copy, the user's cache
+    (``$XDG_CACHE_HOME/redundant-pm-cosim/fmus``, by default ``~/.cache/...``): never into
+    site-packages. The sources are read from the packages themselves either way."""
+    checkout = Path(__file__).resolve().parents[1]
+    if (checkout / "pyproject.toml").is_file() and (checkout / "fmus").is_dir():
+        return checkout / "build" / "fmus"
+    cache = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(cache) / "redundant-pm-cosim" / "fmus"
+
+
+DEFAULT_OUT = default_out()
 
 
 class BuildError(RuntimeError):

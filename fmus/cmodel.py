@@ -1,12 +1,13 @@
 """What every C-model FMU of this project shares: the variable-table entry, the generated
 ``variables.h``, the FMI 2 and 3 ``modelDescription.xml`` and ``buildDescription.xml``, and the
-build (the model's sources with the glue of ``cglue/``, one compiler, the freshness rule of
-:mod:`fmus.buildtools`).
+build (the model's sources with the glue of ``fmus/cglue/``, one compiler, the freshness rule
+of :mod:`fmus.buildtools`).
 
-A model is a folder with ``model.c`` and ``config.h`` (``controller/``, ``trajectory/``) and one
-variable table in ``fmus/<model>/variables.py``; :class:`CModel` ties them together. The glue
-(``cglue/cosimulation.c``, ``fmi2Functions.c``, ``fmi3Functions.c``, ``model.h`` and the FMI
-headers) is the same for all models.
+A model is one package folder with ``model.c``, ``config.h`` and its variable table
+``variables.py`` (``controller/``, ``fmus/trajectory/``); :class:`CModel` ties them together.
+The glue (``fmus/cglue/``: ``cosimulation.c`` with ``model_log`` and ``model_variable_name``,
+``fmi2Functions.c``, ``fmi3Functions.c``, ``model.h`` and the FMI headers in ``fmi/``) is the
+same for all models.
 
 Layout of each FMU (``build/fmus/<Identifier>_fmi2.fmu``, ``<Identifier>_fmi3.fmu``)::
 
@@ -32,7 +33,6 @@ from models.parameters import DEFAULT_PARAMS, Params, load_params
 from .buildtools import (
     CFLAGS,
     DEFAULT_OUT,
-    ROOT,
     BuildError,
     compile_shared,
     compiler,
@@ -41,7 +41,8 @@ from .buildtools import (
     zip_dir,
 )
 
-GLUE_DIR = ROOT / "cglue"
+#: the FMI glue of every C model and the FMI headers (fmi/), shipped inside this package
+GLUE_DIR = Path(__file__).resolve().parent / "cglue"
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h",
                "fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
 GLUE_SOURCES = ("cosimulation.c",)

@@ -5,7 +5,7 @@ status is caught from fmpy's :class:`~fmpy.fmi1.FMICallException`, not raised), 
 FMU's log messages are collected in :attr:`FMUSlave.messages`, so tests can assert on
 both. Example (the FMU is built on demand)::
 
-    from fmus.controller.build import ensure_controller_fmus
+    from controller.build import ensure_controller_fmus
     with FMUSlave(ensure_controller_fmus()["fmi3"]) as c:
         c.initialize()
         c.set(f_i1=2.0)

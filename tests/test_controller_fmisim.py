@@ -16,8 +16,8 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.util import write_csv
 
-from fmus.controller.build import ensure_controller_fmus
-from fmus.controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from controller.build import ensure_controller_fmus
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
 from models.parameters import load_params
 
 P = load_params()

@@ -15,14 +15,15 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmus.controller.build import CFLAGS, compiler, ensure_controller_fmus
-from fmus.controller.variables import (
+from controller.build import ensure_controller_fmus
+from controller.variables import (
     FORCE_INPUTS,
     JOINT_OUTPUTS,
     POSE_INPUTS,
     VARIABLES,
     start_values,
 )
+from fmus.buildtools import CFLAGS, compiler
 from fmus.slave import OK, FMUSlave
 from models.control import joint_targets
 from models.geometry import nominal_pose
@@ -110,7 +111,7 @@ def test_source_fmu_builds_with_fmpy_and_matches(fmus, version, tmp_path):
     from fmpy.build import build_platform_binary
     from fmpy.util import read_csv
 
-    from fmus.controller.reference import INPUT_CSV, REF_CSV, STOP_TIME
+    from controller.reference import INPUT_CSV, REF_CSV, STOP_TIME
 
     with zipfile.ZipFile(fmus[version]) as z:
         z.extractall(tmp_path / "fmu")

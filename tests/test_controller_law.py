@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fmus.controller.build import ensure_controller_fmus
-from fmus.controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from controller.build import ensure_controller_fmus
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
 from fmus.slave import OK, FMUSlave
 from models.control import joint_targets
 from models.geometry import nominal_pose

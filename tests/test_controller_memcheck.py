@@ -10,7 +10,7 @@ import subprocess
 
 import pytest
 
-from fmus.controller.build import build_driver
+from controller.build import build_driver
 
 N_STEPS = 100_000
 VALGRIND = shutil.which("valgrind")

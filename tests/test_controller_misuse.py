@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 
-from fmus.controller.build import ensure_controller_fmus
-from fmus.controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from controller.build import ensure_controller_fmus
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
 from fmus.slave import ERROR, OK, WARNING, FMUSlave
 from models.control import joint_targets
 from models.errors import JointLimitError, UnreachablePoseError

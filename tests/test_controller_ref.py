@@ -8,15 +8,15 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.util import read_csv, validate_result
 
-from fmus.controller.build import ensure_controller_fmus
-from fmus.controller.reference import (
+from controller.build import ensure_controller_fmus
+from controller.reference import (
     INPUT_CSV,
     REF_CSV,
     STOP_TIME,
     reference_input,
     reference_result,
 )
-from fmus.controller.variables import JOINT_OUTPUTS
+from controller.variables import JOINT_OUTPUTS
 from models.parameters import load_params
 
 P = load_params()

@@ -1,14 +1,21 @@
 """The house's layering: no import circle anywhere in the tree (imports inside functions
-included), the foundation imports neither the co-simulation nor the FMU builds, the plant
-FMU ships no figures."""
+included), the foundation imports neither the co-simulation nor the FMU builds, the controller
+package sits between the FMU tooling and the build of all FMUs, the plant FMU ships no figures;
+and the layout: the card's top-level folders only, each C FMU in one folder with its build."""
 
 from __future__ import annotations
 
 import ast
+import re
+import subprocess
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("models", "cosim", "fmus")
+PACKAGES = ("models", "cosim", "fmus", "controller")
+#: the card's top level plus docs/ and bench/ (and the checkout's own: build/, dotfiles)
+TOP_LEVEL = {"models", "fmus", "cosim", "controller", "tests", "results", "docs", "bench"}
 
 
 def _module_name(path: Path) -> str:
@@ -85,6 +92,50 @@ def test_the_foundation_imports_neither_cosim_nor_fmus():
     bad = {m: sorted(d for d in deps if d.split(".")[0] in ("cosim", "fmus"))
            for m, deps in _graph().items() if m.startswith("models")}
     assert not any(bad.values()), bad
+
+
+def test_the_controller_builds_on_the_fmu_tooling_and_only_the_fmu_builds_import_it():
+    """models < fmus' tooling (cmodel, buildtools) < controller < fmus.build (all FMUs) < cosim:
+    the controller FMU is one package, built by the machinery every C model shares."""
+    graph = _graph()
+    tooling = {"fmus", "fmus.cmodel", "fmus.buildtools"}
+    up = {m: sorted(d for d in deps if d.split(".")[0] not in ("models", "controller")
+                    and d not in tooling)
+          for m, deps in graph.items() if m.startswith("controller")}
+    assert not any(up.values()), up
+    users = {m for m, deps in graph.items() if m.startswith("fmus")
+             and any(d.startswith("controller") for d in deps)}
+    assert users <= {"fmus.build", "fmus.__main__"}, users
+    assert not {"fmus.build", "fmus.__main__"} & {*graph["fmus.cmodel"], *graph["fmus.buildtools"]}
+
+
+def _tracked() -> list[str]:
+    """The repository's files (not the checkout's build/, venv or egg-info)."""
+    return subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                          check=True).stdout.split()
+
+
+def test_top_level_folders_are_the_cards():
+    folders = {f.split("/")[0] for f in _tracked() if "/" in f and not f.startswith(".")}
+    assert folders <= TOP_LEVEL, sorted(folders - TOP_LEVEL)
+
+
+@pytest.mark.parametrize("folder", ["controller", "fmus/trajectory", "fmus/multirate"])
+def test_each_c_fmu_is_one_folder_with_its_c_and_its_build(folder):
+    here = ROOT / folder
+    assert (here / "build.py").exists() and list(here.glob("*.c")), folder
+    if (here / "config.h").exists():  # a model on the glue: its one variable table beside it
+        assert (here / "variables.py").exists()
+
+
+def test_the_glue_is_one_folder_and_defines_the_model_log_once():
+    glue = ROOT / "fmus" / "cglue"
+    assert (glue / "model.h").exists() and (glue / "fmi" / "fmi2Functions.h").exists()
+    c_files = [ROOT / f for f in _tracked() if f.endswith(".c")]
+    for fn in ("model_log", "model_variable_name"):
+        defining = [f.relative_to(ROOT).as_posix() for f in c_files
+                    if re.search(rf"^\S.*\b{fn}\([^;]*\)\s*{{", f.read_text(), re.M)]
+        assert defining == ["fmus/cglue/cosimulation.c"], (fn, defining)
 
 
 def test_the_plant_lives_in_its_own_package_and_figures_are_not_shipped():

@@ -1,2 +1,2 @@
-"""The multi-rate adapter FMU (``multirate/multirate.c``): an FMU stepped on a fine grid that
-steps the FMU it holds with that FMU's own, coarser communication step."""
+"""The multi-rate adapter FMU (``multirate.c`` here): an FMU stepped on a fine grid that steps
+the FMU it holds with that FMU's own, coarser communication step."""

@@ -1,7 +1,7 @@
 """Build the multi-rate adapter and wrap an FMU in it.
 
-:func:`ensure_adapter` compiles ``multirate/multirate.c`` once (the freshness rule of
-:mod:`fmus.buildtools`: source, FMI headers, compiler); :func:`wrap` makes an FMI 2.0
+:func:`ensure_adapter` compiles ``multirate.c`` (beside this module) once (the freshness
+rule of :mod:`fmus.buildtools`: source, FMI headers, compiler); :func:`wrap` makes an FMI 2.0
 co-simulation FMU of it around an FMI 2.0 co-simulation FMU and its communication step::
 
     modelDescription.xml           the inner FMU's, with the adapter's identifier and GUID
@@ -25,10 +25,10 @@ from pathlib import Path
 
 from lxml import etree
 
-from ..buildtools import DEFAULT_OUT, ROOT, BuildError, ensure_fresh, files_hash, zip_dir
+from ..buildtools import DEFAULT_OUT, BuildError, ensure_fresh, files_hash, zip_dir
 from ..cmodel import CFLAGS, GLUE_DIR, compiler
 
-SOURCE = ROOT / "multirate" / "multirate.c"
+SOURCE = Path(__file__).resolve().parent / "multirate.c"
 IDENTIFIER = "MultiRate"
 HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 

@@ -20,17 +20,23 @@ pythonfmu can return only OK, Discard or Fatal; the shim returns the status the 
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import tempfile
 import zipfile
 from dataclasses import dataclass
+from importlib.util import find_spec
 from pathlib import Path
 
-from ..buildtools import DEFAULT_OUT, ROOT, compile_shared, compiler, ensure_fresh, files_hash
+from ..buildtools import DEFAULT_OUT, compile_shared, compiler, ensure_fresh, files_hash
 from ..cmodel import GLUE_DIR
 
-HERE = Path(__file__).parent
+HERE = Path(__file__).resolve().parent
+#: the models package the FMU carries: the installed copy or the checkout's, wherever it runs
+MODELS = Path(find_spec("models").submodule_search_locations[0]).resolve()  # not imported
+#: the files' names in the hash are relative to this (the folder holding both packages)
+SOURCE_ROOT = Path(os.path.commonpath([MODELS.parent, HERE]))
 #: what the FMU carries of the fmus package
 RUNTIME = ("__init__.py", "plant_fmu.py", "plant_slave.py", "safe_slave.py", "variables.py",
            "plant_fmu3.py", "safe_slave3.py")
@@ -74,7 +80,7 @@ def _stage(tmp: Path, flavour: Flavour) -> list[Path]:
     from importlib.metadata import version
 
     models = tmp / "models"
-    shutil.copytree(ROOT / "models", models,  # the foundation and the plant, not the figures
+    shutil.copytree(MODELS, models,  # the foundation and the plant, not the figures
                     ignore=shutil.ignore_patterns(*NOT_SHIPPED))
     fmus = tmp / "fmus"
     (fmus / "plant").mkdir(parents=True)
@@ -88,7 +94,7 @@ def _stage(tmp: Path, flavour: Flavour) -> list[Path]:
 
 def _sources() -> list[Path]:
     """Every file the FMU is built from, in a fixed order."""
-    models = ROOT / "models"
+    models = MODELS
     skip = {"figures", "__pycache__"}
     files = sorted(f for f in models.rglob("*") if f.is_file() and f.suffix != ".pyc"
                    and not skip & set(f.relative_to(models).parts))
@@ -103,7 +109,7 @@ def source_hash(fmi_version: int = 2) -> str:
 
     tools = (*REQUIREMENTS, FLAVOURS[fmi_version].tool)
     pins = " ".join(f"{d}=={version(d)}" for d in tools)
-    return files_hash(_sources(), extra=f"fmi{fmi_version} {pins} {compiler()}", root=ROOT)
+    return files_hash(_sources(), extra=f"fmi{fmi_version} {pins} {compiler()}", root=SOURCE_ROOT)
 
 
 def ensure_plant_fmu(out_dir: str | Path | None = None, force: bool = False,

@@ -1,5 +1,6 @@
-"""Build the trajectory source FMUs (FMI 2.0 and 3.0 co-simulation) from trajectory/ and the
-shared glue cglue/, through :mod:`fmus.cmodel` under the one freshness rule."""
+"""Build the trajectory source FMUs (FMI 2.0 and 3.0 co-simulation) from this package's C
+(``model.c``, ``config.h``) and the shared glue ``fmus/cglue/``, through :mod:`fmus.cmodel`
+under the one freshness rule."""
 
 from __future__ import annotations
 
@@ -14,8 +15,3 @@ def ensure_trajectory_fmus(out_dir: str | Path | None = None,
                            force: bool = False) -> dict[str, Path]:
     """Paths {"fmi2": ..., "fmi3": ...} of up-to-date trajectory FMUs, built if needed."""
     return cmodel.ensure_model_fmus(MODEL, out_dir, params_path, force)
-
-
-def write_sources(dest: Path, fmi_version: int, params_path=None) -> list[Path]:
-    """Copy the C sources of one FMI version plus the generated variables.h into dest."""
-    return cmodel.write_sources(MODEL, dest, fmi_version, params_path)

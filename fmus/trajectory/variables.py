@@ -20,7 +20,6 @@ from models.parameters import Params
 from models.signals import POSE, POSE_UNITS, WRENCH, WRENCH_UNITS, targets
 
 from .. import cmodel
-from ..buildtools import ROOT
 from ..cmodel import CModel, Variable, const
 
 #: values of the ``profile`` parameter; model.c has the same enum (generated from here)
@@ -89,7 +88,7 @@ def profile_enum() -> list[str]:
 
 #: the trajectory source as a C model
 MODEL = CModel(
-    identifier="Trajectory", source_dir=ROOT / "trajectory",
+    identifier="Trajectory", source_dir=Path(__file__).resolve().parent,
     description=("The scenario's external signals, sampled: pose-target trajectory "
                  "(quintic or linear blend start -> end over move_time), external load step "
                  "and feedback switch"),

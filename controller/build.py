@@ -1,5 +1,6 @@
-"""Build the controller FMUs (FMI 2.0 and 3.0 co-simulation) from controller/ (the law) and
-cglue/ (the FMI glue shared by the C models), through :mod:`fmus.cmodel`.
+"""Build the controller FMUs (FMI 2.0 and 3.0 co-simulation) from this package's C (the law:
+``model.c``, ``config.h``) and the FMI glue shared by the C models (``fmus/cglue/``), through
+:mod:`fmus.cmodel`.
 
 :func:`ensure_controller_fmus` rebuilds only when the FMUs are missing or the hash of the C
 sources, the generators, the parameter file and the compiler changed (the freshness rule of
@@ -10,26 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import cmodel
-from ..buildtools import BuildError
-from ..cmodel import CFLAGS, PLATFORM, compile_shared, compiler
+from fmus import cmodel
+
 from .variables import MODEL
 
 CONTROLLER = MODEL.source_dir
 
-__all__ = ["CFLAGS", "CONTROLLER", "PLATFORM", "BuildError", "build_driver", "compile_shared",
-           "compiler", "ensure_controller_fmus", "source_hash", "write_sources"]
-
-
-def source_hash(params_path: str | Path | None = None) -> str:
-    """SHA-256 over the C sources, the generators, the parameter file and the compiler."""
-    return cmodel.source_hash(MODEL, params_path)
-
-
-def write_sources(dest: Path, fmi_version: int, params_path=None, token: str | None = None
-                  ) -> list[Path]:
-    """Copy the C sources of one FMI version plus the generated variables.h into dest."""
-    return cmodel.write_sources(MODEL, dest, fmi_version, params_path, token)
+__all__ = ["CONTROLLER", "build_driver", "ensure_controller_fmus"]
 
 
 def ensure_controller_fmus(out_dir: str | Path | None = None,
@@ -41,7 +29,7 @@ def ensure_controller_fmus(out_dir: str | Path | None = None,
 
 def build_driver(fmi_version: int, out_dir: str | Path, extra_flags: tuple[str, ...] = ("-g",)
                  ) -> Path:
-    """Compile controller/tests/driver_fmi{2,3}.c with the model and the glue, statically.
+    """Compile tests/driver_fmi{2,3}.c of this package with the model and the glue, statically.
 
     Used by the memory-check test and the benchmark: no shared library, no importer.
     """

@@ -1,5 +1,5 @@
-"""The controller's shipped reference result: ``controller/Controller_in.csv`` (a scripted input)
-and ``controller/Controller_ref.csv`` (the joint targets the Python reference
+"""The controller's shipped reference result: ``Controller_in.csv`` (a scripted input)
+and ``Controller_ref.csv`` beside this module (the joint targets the Python reference
 models.control.joint_targets gives for it, under the FMU's sample-and-hold timing).
 
 Timing, with a communication step of one sample period T_s (the FMU's default experiment):
@@ -21,7 +21,7 @@ from models.parameters import Params, load_params
 
 from .variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS, STATUS_CODES
 
-CONTROLLER = Path(__file__).resolve().parents[2] / "controller"
+CONTROLLER = Path(__file__).resolve().parent
 INPUT_CSV = CONTROLLER / "Controller_in.csv"
 REF_CSV = CONTROLLER / "Controller_ref.csv"
 STOP_TIME = 2.0

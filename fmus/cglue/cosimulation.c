@@ -8,6 +8,23 @@
 
 #include "cosimulation.h"
 
+/* The model's variable names, from its generated variables.h. */
+static const char *const NAMES[] = VARIABLE_NAMES;
+
+void model_log(const Logger *log, MStatus status, const char *fmt, ...) {
+    char buf[512];
+    va_list ap;
+    if (!log || !log->fn) return;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    log->fn(log->ctx, status, buf);
+}
+
+const char *model_variable_name(unsigned vr) {
+    return vr < N_VARIABLES ? NAMES[vr] : "?";
+}
+
 static void route(void *ctx, MStatus status, const char *message) {
     Instance *inst = (Instance *)ctx;
     if (status < M_WARNING && !inst->logging_on) return;  /* warnings and errors always */

@@ -17,6 +17,8 @@ typedef struct {
     void *ctx;
 } Logger;
 
+/* Provided by the glue (cosimulation.c), for every model: a formatted message to the logger,
+ * and the name of a value reference (from variables.h; "?" if there is none). */
 void model_log(const Logger *log, MStatus status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
@@ -25,6 +27,7 @@ void model_log(const Logger *log, MStatus status, const char *fmt, ...)
 
 const char *model_variable_name(unsigned vr);
 
+/* Implemented by each model (model.c). */
 void model_defaults(ModelData *m);
 /* Check the parameters as a whole and take the sample at the start time `t` [s] (the
  * outputs before the first step). M_ERROR if the parameters admit no valid output. */

@@ -2,8 +2,8 @@
 
 Everything that names a variable is generated from :data:`VARIABLES`: the C header
 ``variables.h`` (an enum of value references and the ``START_*`` defaults that
-``model.c`` uses) and the FMI 2 and FMI 3 ``modelDescription.xml`` (see
-:mod:`fmus.controller.describe`). Start values of the geometry, joint limits, gain and
+``model.c`` uses) and the FMI 2 and FMI 3 ``modelDescription.xml`` (through
+:mod:`fmus.cmodel`). Start values of the geometry, joint limits, gain and
 sample period come from the parameter file via :func:`models.load_params`, so the Python
 model and the C controller read the same numbers.
 
@@ -20,13 +20,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from fmus import cmodel
+from fmus.cmodel import CModel, Variable, c_literal, const
 from models.parameters import Params
 from models.schema import N_PER_MM
 from models.signals import INTERNAL, JOINTS, POSE, targets
-
-from .. import cmodel
-from ..buildtools import ROOT
-from ..cmodel import CModel, Variable, c_literal, const
 
 # Status codes of the ``status`` output; model.c has the same enum (generated from here).
 STATUS_CODES = {
@@ -126,12 +124,11 @@ def status_enum() -> list[str]:
 
 #: the controller as a C model: its sources, this table, its descriptions and build
 MODEL = CModel(
-    identifier="Controller", source_dir=ROOT / "controller",
+    identifier="Controller", source_dir=Path(__file__).resolve().parent,
     description=("Internal-force correction law of the redundant parallel manipulator "
                  "(Mimura et al. 2004, eq 22-25) with inverse kinematics, sample and hold"),
     variables=VARIABLES, default_step=lambda p: p.controller.sample_period,
-    generators=tuple(Path(__file__).parent / f for f in ("variables.py", "describe.py",
-                                                         "build.py")),
+    generators=tuple(Path(__file__).parent / f for f in ("variables.py", "build.py")),
     enums=status_enum,
     log_categories=(("logEvents", "informational messages"),
                     ("logStatusWarning", "bad input, targets held"),

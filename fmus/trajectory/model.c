@@ -12,35 +12,15 @@
  * the last bit. Bad parameters are refused by their setters; the outputs are always
  * finite. */
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "model.h"
-
-#define MSG_LEN 512
-
-static const char *const NAMES[] = VARIABLE_NAMES;
 
 typedef char check_pose_vrs[(vr_zeta_target - vr_x_target == 5) ? 1 : -1];
 typedef char check_wrench_vrs[(vr_t_oz - vr_f_ox == 5) ? 1 : -1];
 typedef char check_start_vrs[(vr_zeta_start - vr_x_start == 5) ? 1 : -1];
 typedef char check_end_vrs[(vr_zeta_end - vr_x_end == 5) ? 1 : -1];
 typedef char check_load_vrs[(vr_t_oz_load - vr_f_ox_load == 5) ? 1 : -1];
-
-void model_log(const Logger *log, MStatus status, const char *fmt, ...) {
-    char buf[MSG_LEN];
-    va_list ap;
-    if (!log || !log->fn) return;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    log->fn(log->ctx, status, buf);
-}
-
-const char *model_variable_name(unsigned vr) {
-    return vr < N_VARIABLES ? NAMES[vr] : "?";
-}
 
 /* The outputs at time t from the parameters. */
 static void evaluate(ModelData *m, double t) {
@@ -101,7 +81,7 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
 static MStatus unexpected(unsigned vr, const char *type, const Logger *log) {
     if (vr < N_VARIABLES)
         model_log(log, M_ERROR, "variable %s (value reference %u) is not of type %s",
-                  NAMES[vr], vr, type);
+                  model_variable_name(vr), vr, type);
     else
         model_log(log, M_ERROR, "Unexpected value reference: %u", vr);
     return M_ERROR;
@@ -147,20 +127,20 @@ MStatus model_get_boolean(const ModelData *m, unsigned vr, int *value, const Log
 
 static MStatus refuse(unsigned vr, double value, const char *allowed, double keep,
                       const Logger *log) {
-    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", NAMES[vr], value,
-              allowed, keep);
+    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", model_variable_name(vr),
+              value, allowed, keep);
     return M_ERROR;
 }
 
 static MStatus locked(unsigned vr, const Logger *log) {
     model_log(log, M_ERROR, "%s is a fixed parameter: set it before ExitInitializationMode",
-              NAMES[vr]);
+              model_variable_name(vr));
     return M_ERROR;
 }
 
 static MStatus not_settable(unsigned vr, const Logger *log) {
     model_log(log, M_ERROR, "variable %s (value reference %u) is an output or the time; it "
-              "cannot be set", NAMES[vr], vr);
+              "cannot be set", model_variable_name(vr), vr);
     return M_ERROR;
 }
 

@@ -1,1 +1,0 @@
-"""FMI glue generators of the controller FMU: the variable table and the XML descriptions."""
