@@ -1,7 +1,7 @@
 /* Controller FMU: value references, the model data and the feature defines.
  *
  * The value-reference enum, the status enum and the start values come from the generated
- * variables.h (fmus/controller/variables.py is the one table; `python -m fmus build`
+ * variables.h (controller/variables.py is the one table; `python -m fmus build`
  * writes the header next to the sources of the FMU). SI units throughout, except the
  * internal stiffnesses k_n_per_mm[] that the paper gives in N/mm. */
 #ifndef CONFIG_H

@@ -237,7 +237,8 @@ def test_python_m_fmus_build(tmp_path):
     assert res.returncode == 0, res.stderr
     paths = [Path(line) for line in res.stdout.split()]
     assert [p.name for p in paths] == ["Controller_fmi2.fmu", "Controller_fmi3.fmu",
-                                       "Trajectory_fmi2.fmu", "Trajectory_fmi3.fmu"]
+                                       "Trajectory_fmi2.fmu", "Trajectory_fmi3.fmu",
+                                       "MultiRate.so"]
     assert all(p.exists() for p in paths)
 
 

@@ -1,5 +1,5 @@
-"""The trajectory source FMU (trajectory/, on the shared glue cglue/): its outputs are the
-scenario's signals to the last bit (cosim.scenario.quintic, the load step, the feedback
+"""The trajectory source FMU (fmus/trajectory/, on the shared glue fmus/cglue/): its outputs are
+the scenario's signals to the last bit (cosim.scenario.quintic, the load step, the feedback
 switch), sampled and held; misuse is refused with a message, never a crash; and the system
 with it runs exactly as the system fed by the master's ``inputs`` pseudo-component."""
 
