@@ -17,14 +17,11 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from controller.build import build_driver, ensure_controller_fmus  # noqa: E402
-from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS  # noqa: E402
-from fmus.slave import FMUSlave  # noqa: E402
-from models.parameters import load_params  # noqa: E402
+from controller.build import build_driver, ensure_controller_fmus
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from fmus.slave import FMUSlave
+from models.parameters import load_params
 
 
 def bench_c(steps: int, reps: int) -> str:

@@ -15,13 +15,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
 
 
 def main() -> int:
@@ -29,9 +24,7 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=float, nargs="+", default=[4.0, 2.0, 1.0, 0.5, 0.25])
     args = ap.parse_args()
-    from test_plant_accuracy import deviations, on_the_grid
-
-    from cosim.inprocess import run_inprocess
+    from cosim.inprocess import deviations, on_the_grid, run_inprocess
     from cosim.scenario import load_scenario
 
     steps = sorted(args.steps, reverse=True)

@@ -21,8 +21,6 @@ over repeats and the ratios ecos / ours. One run, one machine: compare ratios.
 import argparse
 import dataclasses
 import re
-import shutil
-import stat
 import statistics
 import subprocess
 import sys
@@ -30,20 +28,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.export import export_ssp, python_host_env
+from cosim.export import export_ssp
 from cosim.master import Master
 from cosim.run import RECORD, ensure_fmus
 from cosim.scenario import load_scenario
 from cosim.ssp import cleanup, read_ssp
-
-
-def ecos_cli(tmp: Path) -> str:
-    import ecospy
-
-    exe = tmp / "ecos"
-    shutil.copy2(Path(ecospy.__file__).parent / "binaries" / "ecos", exe)
-    exe.chmod(exe.stat().st_mode | stat.S_IXUSR)  # the wheel ships it without the exec bit
-    return str(exe)
+from fmus.hosts import ecos, python_host_env
 
 
 def ours(package: Path, coupling: str) -> dict:
@@ -68,7 +58,7 @@ def main():
         tmp = Path(tmp)
         package = export_ssp(dataclasses.replace(sc, coupling="jacobi"), tmp / "p.ssp",
                              ensure_fmus())
-        exe = ecos_cli(tmp)
+        exe = ecos(tmp)
         runs = {"jacobi": [], sc.coupling: []}
         walls, steps, fresh = [], [], []
         for _ in range(args.repeat):

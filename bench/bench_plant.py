@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+REFERENCE = ROOT / "tests" / "data" / "plant_reference.npz"  # bench/make_plant_reference.py
 T_END, DT = 10.0, 0.01
 AMP = np.radians(2.0) * np.array([1, -1, 1, -1, 1, -1, 0.5, 0.5, 0.5])
 
@@ -91,9 +91,7 @@ def cosim_fig13c(fmus: dict) -> tuple[float, float, dict]:
 
 
 def accuracy() -> list[tuple[str, tuple[float, float, float]]]:
-    from test_plant_accuracy import REFERENCE, deviations, on_the_grid, standing_force
-
-    from cosim.inprocess import run_inprocess
+    from cosim.inprocess import deviations, on_the_grid, run_inprocess, standing_force
     from cosim.scenario import load_scenario
     from models.plant.params import load_plant_params
 

@@ -19,22 +19,18 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from models.control import joint_targets  # noqa: E402
-from models.geometry import nominal_pose  # noqa: E402
-from models.parameters import load_params  # noqa: E402
-from models.plant import plate_fe  # noqa: E402
-from models.plant.params import load_plant_params  # noqa: E402
-from models.plant.stepper import PlantStepper  # noqa: E402
+from models.control import joint_targets
+from models.geometry import nominal_pose
+from models.parameters import load_params
+from models.plant import plate_fe
+from models.plant.params import load_plant_params
+from models.plant.stepper import PlantStepper
 
 P, PP = load_params(), load_plant_params()
 DT = 0.02

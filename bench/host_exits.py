@@ -15,40 +15,12 @@ from __future__ import annotations
 
 import argparse
 import collections
-import os
-import shutil
-import stat
 import subprocess
 import sys
-import sysconfig
 import tempfile
 from pathlib import Path
 
-
-def python_host_env() -> dict:
-    libdir, soname = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
-    env = dict(os.environ)
-    env.update(LD_PRELOAD=os.path.join(libdir, soname), PYTHONHOME=sys.base_prefix,
-               PYTHONPATH=sysconfig.get_paths()["purelib"])
-    return env
-
-
-def fmi_sim() -> str | None:
-    return shutil.which("fmi-sim") or next(
-        (str(p) for p in [Path.home() / ".cargo" / "bin" / "fmi-sim"] if p.exists()), None)
-
-
-def ecos() -> str | None:
-    try:
-        import ecospy
-    except ImportError:
-        return None
-    binaries = Path(ecospy.__file__).parent / "binaries"
-    for name in ("ecos", "proxyfmu"):  # the wheel ships them without the exec bit
-        f = binaries / name
-        if f.exists():
-            f.chmod(f.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
-    return str(binaries / "ecos") if (binaries / "ecos").exists() else None
+from fmus.hosts import ecos, fmi_sim, python_host_env
 
 
 def commands(fmu: Path, work: Path) -> dict[str, tuple[list[str], dict | None]]:
@@ -60,7 +32,7 @@ def commands(fmu: Path, work: Path) -> dict[str, tuple[list[str], dict | None]]:
     code = (f"from fmpy import simulate_fmu; simulate_fmu({str(fmu)!r}, stop_time=0.2, "
             f"output_interval=0.02)")
     out["fmpy"] = ([sys.executable, "-c", code], None)
-    if (exe := ecos()) is not None:
+    if (exe := ecos(work)) is not None:
         out["ecos"] = ([exe, "simulate", "--path", str(fmu), "--stepSize", "0.02",
                         "--stopTime", "0.2", "--noParallel", "--noCsv", "-l", "err"],
                        python_host_env())

@@ -21,8 +21,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
 
 RUNS = ("fig13b", "fig13c", "fig12_k15", "fig12_k10", "fig12_k5")
 STEPS_MS = (0.5, 0.25)
@@ -33,10 +31,9 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=ROOT / "tests" / "data" / "plant_reference.npz")
     args = ap.parse_args()
-    from test_plant_accuracy import COLUMNS, on_the_grid
     from tqdm import tqdm
 
-    from cosim.inprocess import run_inprocess
+    from cosim.inprocess import COLUMNS, on_the_grid, run_inprocess
     from cosim.scenario import load_scenario
     from models.plant.params import load_plant_params
 

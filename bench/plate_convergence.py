@@ -12,17 +12,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from models.plant import plate_fe  # noqa: E402
-from models.plant.plate_offline import direct_side_stiffness  # noqa: E402
-from models.statics import internal_coupling  # noqa: E402
+from models.plant import plate_fe
+from models.plant.plate_offline import direct_side_stiffness
+from models.statics import internal_coupling
 
 
 def main(argv=None) -> None:

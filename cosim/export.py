@@ -137,21 +137,6 @@ def _start(value) -> str:
     return str(value)
 
 
-def python_host_env(base: dict | None = None) -> dict:
-    """The environment a non-Python host (ecos, fmi-sim, a C test bench) needs to run the
-    plant FMU: libpython preloaded, and this interpreter's home and site-packages, where
-    pythonfmu, exudyn, numpy and scipy are (README: "Hand it to another tool")."""
-    import os
-    import sys
-    import sysconfig
-
-    libdir, soname = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
-    env = dict(os.environ if base is None else base)
-    env.update(LD_PRELOAD=os.path.join(libdir, soname), PYTHONHOME=sys.base_prefix,
-               PYTHONPATH=sysconfig.get_paths()["purelib"])
-    return env
-
-
 def export(sc: Scenario, ssp: Path | None = None, fmu: Path | None = None,
            fmi_version: int = 2, fmus: dict[str, Path] | None = None) -> list[Path]:
     """Write the package and/or the single FMU of a scenario (a single scenario, not a
@@ -175,4 +160,4 @@ def export(sc: Scenario, ssp: Path | None = None, fmu: Path | None = None,
 
 
 __all__ = ["ExportError", "container_fmu", "container_outputs", "export", "export_fmu",
-           "export_ssp", "python_host_env", "scenario_system"]
+           "export_ssp", "scenario_system"]

@@ -73,3 +73,37 @@ def _row(out, i, t, st: PlantStepper) -> None:
         out[f"plant.tau_{name}"][i] = v
     for name, v in zip(JOINTS, st.joint_angles(), strict=True):
         out[f"plant.{name}"][i] = v
+
+
+# ---- the plant's accuracy against its fine-step reference -------------------------------
+# (tests/test_plant_accuracy.py holds the criterion; bench/make_plant_reference.py writes the
+# reference at 0.5 and 0.25 ms, bench/bench_plant.py and bench/bench_friction_step.py measure)
+
+#: the compared columns of a run: internal forces, then the pose
+COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
+
+
+def on_the_grid(res: np.ndarray) -> np.ndarray:
+    """time and :data:`COLUMNS` of a run at the 20 ms sample instants."""
+    phase = (res["time"] / 0.02) % 1
+    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
+    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in COLUMNS])
+
+
+def standing_force(ref) -> float:
+    """The rms |f_i| of fig13b over 3-6 s in the reference [N]: the scale of the criterion."""
+    run = ref["fig13b_0.5ms"]
+    late = run[:, 0] >= 3.0 - 1e-9
+    return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
+
+
+def deviations(run: np.ndarray, ref_run: np.ndarray, scale: float) -> tuple[float, ...]:
+    """(rms |df| in % of scale, max |dposition| mm, max |dangle| deg) on the 20 ms grid, of
+    two runs of :func:`on_the_grid`."""
+    n = min(len(run), len(ref_run))
+    if not np.allclose(run[:n, 0], ref_run[:n, 0]):
+        raise ValueError("the two runs are not on the same time grid")
+    df = np.linalg.norm(run[:n, 1:4] - ref_run[:n, 1:4], axis=1)
+    return (100 * float(np.sqrt(np.mean(df ** 2))) / scale,
+            1e3 * float(np.abs(run[:n, 4:7] - ref_run[:n, 4:7]).max()),
+            float(np.degrees(np.abs(run[:n, 7:10] - ref_run[:n, 7:10]).max())))

@@ -6,8 +6,6 @@ Skipped only when fmi-sim is not installed (``cargo install fmi-sim``, needs lib
 from __future__ import annotations
 
 import csv
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -18,19 +16,12 @@ from fmpy.util import write_csv
 
 from controller.build import ensure_controller_fmus
 from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from fmus.hosts import fmi_sim
 from models.parameters import load_params
 
 P = load_params()
 H = 0.005  # communication step: four per controller sample
 STOP = 1.0
-
-
-def fmi_sim() -> str | None:
-    found = shutil.which("fmi-sim")
-    if found:
-        return found
-    cargo = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo")) / "bin" / "fmi-sim"
-    return str(cargo) if cargo.exists() else None
 
 
 FMI_SIM = fmi_sim()

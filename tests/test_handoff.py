@@ -17,9 +17,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import os
-import shutil
-import stat
 import subprocess
 from pathlib import Path
 
@@ -30,11 +27,12 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.util import read_csv
 
 from cosim.__main__ import main
-from cosim.export import export_fmu, export_ssp, python_host_env, scenario_system
+from cosim.export import export_fmu, export_ssp, scenario_system
 from cosim.master import Component, Master
 from cosim.run import RECORD, ensure_fmus, run_scenario
 from cosim.scenario import load_scenario
 from cosim.ssp import cleanup, read_ssp, ssp_parameter_set
+from fmus.hosts import ecos, fmi_sim, python_host_env
 from fmus.multirate.build import wrap
 from fmus.slave import ERROR, OK, FMUSlave
 
@@ -54,27 +52,6 @@ def short(coupling="gauss-seidel", **kw):
 def ours(sc, fmus, initial="fmu"):
     comps, cons = scenario_system(sc, fmus)
     return Master(comps, cons, sc.coupling, initial).run(sc.end_time_s, {}, RECORD)
-
-
-def fmi_sim() -> str | None:
-    found = shutil.which("fmi-sim")
-    cargo = Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo")) / "bin" / "fmi-sim"
-    return found or (str(cargo) if cargo.exists() else None)
-
-
-def ecos(tmp: Path) -> str | None:
-    """The ecos CLI of the ecospy wheel, copied with its exec bit (the wheel ships none)."""
-    try:
-        import ecospy
-    except ImportError:
-        return None
-    src = Path(ecospy.__file__).parent / "binaries" / "ecos"
-    if not src.exists():
-        return None
-    exe = tmp / "ecos"
-    shutil.copy2(src, exe)
-    exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
-    return str(exe)
 
 
 def run_host(cmd, cwd, done) -> subprocess.CompletedProcess:

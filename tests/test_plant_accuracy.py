@@ -14,37 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.inprocess import run_inprocess
+from cosim.inprocess import deviations, on_the_grid, run_inprocess, standing_force
 from cosim.scenario import load_scenario
 from models.plant.params import load_plant_params
-from models.signals import INTERNAL, POSE
 
 REFERENCE = Path(__file__).with_name("data") / "plant_reference.npz"
-COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
-
-
-def standing_force(ref) -> float:
-    """The rms |f_i| of fig13b over 3-6 s in the reference [N]: the scale of the criterion."""
-    run = ref["fig13b_0.5ms"]
-    late = run[:, 0] >= 3.0 - 1e-9
-    return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
-
-
-def deviations(run: np.ndarray, ref_run: np.ndarray, scale: float) -> tuple[float, ...]:
-    """(rms |df| in % of scale, max |dposition| mm, max |dangle| deg) on the 20 ms grid."""
-    n = min(len(run), len(ref_run))
-    assert np.allclose(run[:n, 0], ref_run[:n, 0])
-    df = np.linalg.norm(run[:n, 1:4] - ref_run[:n, 1:4], axis=1)
-    return (100 * float(np.sqrt(np.mean(df ** 2))) / scale,
-            1e3 * float(np.abs(run[:n, 4:7] - ref_run[:n, 4:7]).max()),
-            float(np.degrees(np.abs(run[:n, 7:10] - ref_run[:n, 7:10]).max())))
-
-
-def on_the_grid(res: np.ndarray) -> np.ndarray:
-    """time and COLUMNS of a run at the 20 ms sample instants."""
-    phase = (res["time"] / 0.02) % 1
-    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
-    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in COLUMNS])
 
 
 @pytest.mark.parametrize("name", ["fig13c", "fig12_k10"])

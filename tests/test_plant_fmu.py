@@ -4,16 +4,14 @@ non-Python host (the Rust fmi-sim) with libpython preloaded."""
 from __future__ import annotations
 
 import csv
-import os
 import shutil
 import subprocess
-import sys
-import sysconfig
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from fmus.hosts import fmi_sim, python_host_env
 from fmus.plant.variables import default_values, stepper_from_values
 from models.signals import INTERNAL, JOINTS, POSE, WRENCH
 
@@ -93,22 +91,7 @@ def test_fmu_steps_like_the_in_process_model(plant_fmu):
     assert np.abs(a - b).max() < 1e-9
 
 
-def _fmi_sim() -> str | None:
-    return shutil.which("fmi-sim") or next(
-        (str(p) for p in [Path.home() / ".cargo" / "bin" / "fmi-sim"] if p.exists()), None)
-
-
-def python_host_env() -> dict:
-    """Environment for a non-Python host: preload libpython, point it at this venv."""
-    libdir, soname = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
-    site = sysconfig.get_paths()["purelib"]
-    env = dict(os.environ)
-    env.update(LD_PRELOAD=os.path.join(libdir, soname), PYTHONHOME=sys.base_prefix,
-               PYTHONPATH=site)
-    return env
-
-
-@pytest.mark.skipif(_fmi_sim() is None, reason="fmi-sim is not installed: run bash .ci/run "
+@pytest.mark.skipif(fmi_sim() is None, reason="fmi-sim is not installed: run bash .ci/run "
                     "once, or apt-get install libclang-dev && cargo install fmi-sim --version "
                     "0.7.0 --locked (about 10 min)")
 def test_fmu_in_a_non_python_host_matches_fmpy(plant_fmu, tmp_path):
@@ -120,7 +103,7 @@ def test_fmu_in_a_non_python_host_matches_fmpy(plant_fmu, tmp_path):
         for k in range(N_STEPS + 1):
             wr.writerow([f"{k * DT:.17g}"] + [f"{x:.17g}" for x in _inputs(k, q0)])
     out = tmp_path / "out.csv"
-    cmd = [_fmi_sim(), "--model", str(plant_fmu), "-i", str(inp), "-o", str(out),
+    cmd = [fmi_sim(), "--model", str(plant_fmu), "-i", str(inp), "-o", str(out),
            "co-simulation", "--step", str(DT), "-s", "0", "-f", str(N_STEPS * DT), "-n", "0"]
     res = subprocess.run(cmd, env=python_host_env(), capture_output=True, text=True,
                          timeout=300)

@@ -3,8 +3,6 @@ that hold the start pose when nobody sets them, any communication step, clean ex
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -14,6 +12,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
+from fmus.hosts import fmi_sim, python_host_env
 from fmus.slave import OK, FMUSlave
 from models.signals import INTERNAL, JOINTS, POSE
 
@@ -172,31 +171,15 @@ def test_instantiate_free_cycles_do_not_leak(plant, cycles, mode, limit_kb):
     assert grown < limit_kb, f"RSS grew by {grown} kB over {cycles} cycles ({mode})"
 
 
-def _fmi_sim() -> str | None:
-    return shutil.which("fmi-sim") or next(
-        (str(p) for p in [Path.home() / ".cargo" / "bin" / "fmi-sim"] if p.exists()), None)
-
-
-def python_host_env() -> dict:
-    """Environment for a non-Python host: preload libpython, point it at this venv."""
-    import sysconfig
-
-    libdir, soname = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
-    env = dict(os.environ)
-    env.update(LD_PRELOAD=os.path.join(libdir, soname), PYTHONHOME=sys.base_prefix,
-               PYTHONPATH=sysconfig.get_paths()["purelib"])
-    return env
-
-
 RUNS = 5  # consecutive runs per host here; bench/host_exits.py runs 50
 
 
-@pytest.mark.skipif(_fmi_sim() is None, reason="fmi-sim is not installed: run bash .ci/run "
+@pytest.mark.skipif(fmi_sim() is None, reason="fmi-sim is not installed: run bash .ci/run "
                     "once, or apt-get install libclang-dev && cargo install fmi-sim --version "
                     "0.7.0 --locked (about 10 min)")
 def test_consecutive_runs_exit_cleanly_in_fmi_sim(plant, tmp_path):
     for k in range(RUNS):
-        res = subprocess.run([_fmi_sim(), "--model", str(plant), "-o", str(tmp_path / "o.csv"),
+        res = subprocess.run([fmi_sim(), "--model", str(plant), "-o", str(tmp_path / "o.csv"),
                               "co-simulation", "-s", "0", "-f", "0.1", "--step", "0.02"],
                              env=python_host_env(), capture_output=True, text=True, timeout=300)
         assert res.returncode == 0, f"run {k}: exit {res.returncode}\n{res.stderr[-2000:]}"
@@ -237,12 +220,12 @@ def test_the_whole_system_runs_all_fmi3(tmp_path):
         assert np.abs(two[col] - three[col]).max() <= 1e-12, col
 
 
-@pytest.mark.skipif(_fmi_sim() is None, reason="fmi-sim is not installed: run bash .ci/run "
+@pytest.mark.skipif(fmi_sim() is None, reason="fmi-sim is not installed: run bash .ci/run "
                     "once, or apt-get install libclang-dev && cargo install fmi-sim --version "
                     "0.7.0 --locked (about 10 min)")
 def test_the_fmi3_build_runs_in_fmi_sim(plant3, tmp_path):
     out = tmp_path / "o.csv"
-    res = subprocess.run([_fmi_sim(), "--model", str(plant3), "-o", str(out), "co-simulation",
+    res = subprocess.run([fmi_sim(), "--model", str(plant3), "-o", str(out), "co-simulation",
                           "-s", "0", "-f", "0.1", "--step", "0.02"], env=python_host_env(),
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]

@@ -110,9 +110,9 @@ def test_the_controller_builds_on_the_fmu_tooling_and_only_the_fmu_builds_import
 
 
 def _tracked() -> list[str]:
-    """The repository's files (not the checkout's build/, venv or egg-info)."""
-    return subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
-                          check=True).stdout.split()
+    """The repository's files and the new ones not ignored (not build/, the venv, egg-info)."""
+    cmd = ["git", "ls-files", "--cached", "--others", "--exclude-standard"]
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
 
 
 def test_top_level_folders_are_the_cards():
@@ -136,6 +136,37 @@ def test_the_glue_is_one_folder_and_defines_the_model_log_once():
         defining = [f.relative_to(ROOT).as_posix() for f in c_files
                     if re.search(rf"^\S.*\b{fn}\([^;]*\)\s*{{", f.read_text(), re.M)]
         assert defining == ["fmus/cglue/cosimulation.c"], (fn, defining)
+
+
+def test_no_unused_module():
+    """Every module is imported by the project, its tests or its benchmarks, or is a command
+    (``__main__``), a slave script the plant FMU loads by path or an empty ``__init__.py`` (a
+    folder of data files that ships as package data)."""
+    from fmus.plant.build import FLAVOURS
+
+    sources = [f for pkg in PACKAGES for f in (ROOT / pkg).rglob("*.py")]
+    modules = set(_graph())
+    users = [*sources, *(ROOT / "tests").glob("*.py"), *(ROOT / "bench").glob("*.py")]
+    imported = set().union(*(_imports(f, modules) for f in users))
+    scripts = {_module_name(f.script) for f in FLAVOURS.values()}
+    scripts |= {_module_name(f) for f in sources if f.name == "__init__.py"
+                and not f.read_text().strip()}
+    unused = sorted(m for m in modules - scripts if "." in m and not m.endswith("__main__")
+                    and not any(i == m or i.startswith(m + ".") for i in imported))
+    assert not unused, unused
+
+
+def test_bench_imports_only_the_project():
+    edits = [f.name for f in (ROOT / "bench").glob("*.py") if "sys.path" in f.read_text()]
+    assert not edits, edits
+
+
+@pytest.mark.parametrize("helper", ["python_host_env", "fmi_sim", "ecos"])
+def test_the_host_helpers_have_one_home(helper):
+    files = [ROOT / f for f in _tracked() if f.endswith(".py")]
+    homes = [f.relative_to(ROOT).as_posix() for f in files
+             if re.search(rf"^\s*def _?{helper}\(", f.read_text(), re.M)]
+    assert homes == ["fmus/hosts.py"], homes
 
 
 def test_the_plant_lives_in_its_own_package_and_figures_are_not_shipped():

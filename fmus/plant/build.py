@@ -14,6 +14,8 @@ host (the Rust ``fmi-sim``, ecos) loads libpython through the FMU's binary; give
     PYTHONPATH=$(python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])') \\
     fmi-sim --model build/fmus/Plant.fmu ...
 
+(:func:`fmus.hosts.python_host_env` gives that environment.)
+
 Its binary (Linux x86_64) is the status shim (shim/shim2.c) in front of pythonfmu's library:
 pythonfmu can return only OK, Discard or Fatal; the shim returns the status the slave logged.
 """
