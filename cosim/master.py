@@ -1,4 +1,4 @@
-"""A small, exact fixed-step co-simulation master on fmpy's FMU2Slave / FMU3Slave.
+"""A small, exact fixed-step co-simulation master on :class:`fmus.slave.FMUSlave` (fmpy).
 
 fmpy steps single FMUs; this connects several. Components have their own communication
 steps, all integer multiples of the smallest one (the grid step) and divisors of the
@@ -30,16 +30,15 @@ time and the FMI function, with everything recorded up to it in ``error.partial`
 
 from __future__ import annotations
 
-import ctypes
-import itertools
 import math
-import shutil
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from time import perf_counter
 
 import numpy as np
+
+from fmus.slave import STATUS, WARNING, Batch, FMUSlave
 
 COUPLINGS = ("gauss-seidel", "jacobi")
 INPUTS = "inputs"  # the pseudo-component whose outputs are the external input signals
@@ -80,261 +79,97 @@ def _split(ref: str) -> tuple[str, str]:
     return comp, var
 
 
-class Slave:
-    """An instantiated FMU (FMI 2 or 3 co-simulation), variables resolved by name once."""
-
-    def __init__(self, comp: Component, start_time: float, stop_time: float):
-        from fmpy import extract, read_model_description
-
-        path = Path(comp.fmu)
-        if not path.is_file():
-            raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
-        self.name = comp.name
-        self.md = read_model_description(str(path))
-        if self.md.coSimulation is None:
-            raise CosimError(f"component {comp.name!r}: {path.name} has no co-simulation interface")
-        self.version = self.md.fmiVersion
-        self.fatal = False
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.keep_unzip = comp.unpacked is not None
-        self.unzip = str(comp.unpacked) if self.keep_unzip else extract(str(path))
-        kwargs = dict(guid=self.md.guid, unzipDirectory=self.unzip,
-                      modelIdentifier=self.md.coSimulation.modelIdentifier,
-                      instanceName=comp.name)
-        self._call("instantiate", start_time, self._instantiate, kwargs)
-        self._call("initialize", start_time, self._initialize, comp.parameters, start_time,
-                   stop_time)
-
-    def _instantiate(self, kwargs):
-        self.messages: list[str] = []
-        if self.version.startswith("3"):
-            from fmpy.fmi3 import FMU3Slave
-
-            self.fmu = FMU3Slave(**kwargs)
-            self.fmu.instantiate(logMessage=self._log3)
-        else:
-            from fmpy.fmi2 import FMU2Slave
-
-            self.fmu = FMU2Slave(**kwargs)
-            self.fmu.instantiate(callbacks=self._callbacks2(), loggingOn=True)
-
-    def _keep(self, status, message) -> None:
-        # The FMU's own words go into the error the master raises; keep the last few.
-        label = ["ok", "warning", "discard", "error", "fatal", "pending"][min(status, 5)]
-        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-        self.messages = (self.messages + [f"[{label}] {text.strip()}"])[-5:]
-
-    def _log3(self, env, status, category, message) -> None:
-        self._keep(status, message)
-
-    def _callbacks2(self):
-        from ctypes import byref
-
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-        )
-
-        cb = fmi2CallbackFunctions()
-        # fmpy's native proxy (below) keeps ONE logger for the whole process, the one given
-        # last: every FMU's messages arrive there. The componentEnvironment, passed through,
-        # tells whose they are.
-        self._env = next(_ENVIRONMENTS)
-        _LOG_ROUTES[self._env] = self
-        cb.componentEnvironment = self._env
-        cb.logger = _fmi2_logger()
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # fmpy's native proxy expands the logger's printf-style format
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(cb))
-        except Exception:  # noqa: BLE001 - messages then arrive unformatted
-            pass
-        self._cb = cb  # the FMU keeps a pointer: keep the structure alive
-        return cb
-
-    def _initialize(self, parameters, start_time, stop_time):
-        if self.version.startswith("3"):
-            self.fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
-        else:
-            self.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
-            self.fmu.enterInitializationMode()
-        for name, value in parameters.items():
-            self.set(name, value)
-        self.fmu.exitInitializationMode()
-
-    def _call(self, what, time: float, fun, *args):
-        """``fun(*args)``; any failure becomes a CosimError naming the component, the time
-        and ``what`` (a text, or (FMI function, variable names), formatted only then)."""
-        try:
-            return fun(*args)
-        except CosimError:
-            raise
-        except Exception as exc:  # fmpy's FMICallException and ctypes errors alike
-            # After fmi2Fatal / fmi3Fatal no FMI function may be called, not even free.
-            self.fatal = getattr(exc, "status", None) == 4
-            said = "; ".join(getattr(self, "messages", []))
-            if isinstance(what, tuple):
-                what = f"{what[0]} of {', '.join(what[1])}"
-            raise CosimError(f"component {self.name!r} at t = {time:.6g} s: {what} failed: "
-                             f"{exc}" + (f" The FMU said: {said}" if said else ""),
-                             time=time) from exc
-
-    def variable(self, name: str):
-        try:
-            return self.vars[name]
-        except KeyError:
-            raise CosimError(f"component {self.name!r} has no variable {name!r}") from None
-
-    def set(self, name: str, value) -> None:
-        v = self.variable(name)
-        vr = [v.valueReference]
-        kind = v.type
-        if kind in ("Real", "Float64", "Float32"):
-            (self.fmu.setReal if self.version.startswith("2") else self.fmu.setFloat64)(
-                vr, [float(value)])
-        elif kind in ("Integer", "Int32", "Enumeration"):
-            (self.fmu.setInteger if self.version.startswith("2") else self.fmu.setInt32)(
-                vr, [int(value)])
-        elif kind == "Boolean":
-            self.fmu.setBoolean(vr, [bool(value)])
-        elif kind == "String":
-            self.fmu.setString(vr, [str(value)])
-        else:
-            raise CosimError(f"component {self.name!r}: variable {name!r} of type {kind} "
-                             f"is not supported")
-
-    def get(self, name: str):
-        v = self.variable(name)
-        vr = [v.valueReference]
-        two = self.version.startswith("2")
-        if v.type in ("Real", "Float64", "Float32"):
-            return (self.fmu.getReal if two else self.fmu.getFloat64)(vr)[0]
-        if v.type in ("Integer", "Int32", "Enumeration"):
-            return (self.fmu.getInteger if two else self.fmu.getInt32)(vr)[0]
-        if v.type == "Boolean":
-            return bool(self.fmu.getBoolean(vr)[0])
-        raise CosimError(f"component {self.name!r}: cannot read {name!r} of type {v.type}")
-
-    def batch(self, names: Sequence[str]) -> list[tuple]:
-        """``names`` grouped by type for one get/set call each: [(kind, vrs, positions,
-        arrays, names)], ``arrays`` the preallocated ctypes (value references, values) of the
-        reals, None for the other kinds."""
-        groups: dict[str, tuple[list[int], list[int]]] = {}
-        for pos, name in enumerate(names):
-            v = self.variable(name)
-            kind = _KINDS.get(v.type)
-            if kind is None:
-                raise CosimError(f"component {self.name!r}: variable {name!r} of type {v.type}"
-                                 f" cannot be coupled")
-            vrs, idx = groups.setdefault(kind, ([], []))
-            vrs.append(v.valueReference)
-            idx.append(pos)
-        out = []
-        for kind, (vrs, idx) in groups.items():
-            # reals, the bulk of the coupling, go straight to the FMI function with
-            # preallocated ctypes arrays (fmpy's getReal/setReal allocate on every call)
-            arrays = ((ctypes.c_uint32 * len(vrs))(*vrs), (ctypes.c_double * len(vrs))()) \
-                if kind == "real" else None
-            label = [names[i] for i in idx]
-            out.append((kind, vrs, np.array(idx), arrays, label))
-        return out
-
-    def get_batch(self, batch, out: np.ndarray, t: float) -> None:
-        """Read a batch into ``out``; a failing call raises CosimError naming the component,
-        the variables, the time and the FMI function."""
-        two = self.version.startswith("2")
-        for kind, vrs, idx, arrays, names in batch:
-            if arrays is None:
-                fun = _GETTERS[kind][0 if two else 1]
-                out[idx] = self._call((fun, names), t, getattr(self.fmu, fun), vrs)
-                continue
-            vr, val = arrays
-            if two:
-                self._call(("fmi2GetReal", names), t, self.fmu.fmi2GetReal,
-                           self.fmu.component, vr, len(vrs), val)
-            else:
-                self._call(("fmi3GetFloat64", names), t, self.fmu.fmi3GetFloat64,
-                           self.fmu.component, vr, len(vrs), val, len(vrs))
-            out[idx] = val
-
-    def set_batch(self, batch, values, t: float) -> None:
-        """Write a batch from ``values``; failures as :meth:`get_batch`."""
-        two = self.version.startswith("2")
-        for kind, vrs, idx, arrays, names in batch:
-            if arrays is None:
-                conv = _CONVERT[kind]
-                fun = _SETTERS[kind][0 if two else 1]
-                self._call((fun, names), t, getattr(self.fmu, fun), vrs,
-                           [conv(values[i]) for i in idx])
-                continue
-            vr, val = arrays
-            val[:] = values[idx]
-            if two:
-                self._call(("fmi2SetReal", names), t, self.fmu.fmi2SetReal,
-                           self.fmu.component, vr, len(vrs), val)
-            else:
-                self._call(("fmi3SetFloat64", names), t, self.fmu.fmi3SetFloat64,
-                           self.fmu.component, vr, len(vrs), val, len(vrs))
-
-    def do_step(self, t: float, h: float) -> None:
-        self._call("doStep", t, self.fmu.doStep, t, h)
-
-    def close(self) -> None:
-        if self.fatal:
-            self._remove_unzip()
-            return
-        try:
-            self.fmu.terminate()
-        except Exception:  # noqa: BLE001 - a failed instance may refuse; free it anyway
-            pass
-        try:
-            self.fmu.freeInstance()
-        finally:
-            self._remove_unzip()
-
-    def _remove_unzip(self) -> None:
-        _LOG_ROUTES.pop(getattr(self, "_env", None), None)
-        if not self.keep_unzip:
-            shutil.rmtree(self.unzip, ignore_errors=True)
+# ---- the components' FMUs: fmus.slave.FMUSlave, failures as CosimError --------------------
 
 
-#: FMI 2 slaves by their componentEnvironment, for the one process-wide logger
-_LOG_ROUTES: dict[int, Slave] = {}
-_ENVIRONMENTS = itertools.count(1)
+def _error(s: FMUSlave, what: str, t: float, why: str) -> CosimError:
+    said = s.said()
+    return CosimError(f"component {s.name!r} at t = {t:.6g} s: {what} failed: {why}"
+                      + (f" The FMU said: {said}" if said else ""), time=t)
 
 
-_LOGGER = []  # the one logger function, alive as long as the process: fmpy's proxy keeps it
+def _call(s: FMUSlave, what: str, function: str, t: float, fun, *args):
+    """``fun(*args)``, an FMI call of ``s`` returning a status: anything above a warning (as
+    fmpy raises) or any exception becomes a CosimError naming the component, the time,
+    ``what`` and the FMU's last words."""
+    try:
+        status = fun(*args)
+    except CosimError:
+        raise
+    except Exception as exc:  # ctypes errors, fmpy's exceptions
+        raise _error(s, what, t, str(exc)) from exc
+    if status > WARNING:
+        raise _error(s, what, t, f"{function} failed with status {status} "
+                                 f"({STATUS[min(status, 5)]}).")
+    return status
 
 
-def _fmi2_logger():
-    """The logger of every FMI 2 slave: routes a message by its componentEnvironment; FMUs
-    fmpy instantiated with its default callbacks (no environment) print, as fmpy would."""
-    if not _LOGGER:
-        from fmpy.fmi1 import printLogMessage
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
-
-        def route(env, name, status, category, message) -> None:
-            slave = _LOG_ROUTES.get(env)
-            if slave is not None:
-                slave._keep(status, message)
-            else:
-                printLogMessage(env, name, status, category, message)
-
-        _LOGGER.append(fmi2CallbackLoggerTYPE(route))
-    return _LOGGER[0]
+def _variable(s: FMUSlave, name: str) -> str:
+    if name not in s.vr:
+        raise CosimError(f"component {s.name!r} has no variable {name!r}")
+    return name
 
 
-_KINDS = {"Real": "real", "Float64": "real", "Float32": "real", "Integer": "int",
-          "Int32": "int", "Enumeration": "int", "Boolean": "bool"}
-_GETTERS = {"real": ("getReal", "getFloat64"), "int": ("getInteger", "getInt32"),
-            "bool": ("getBoolean", "getBoolean")}
-_SETTERS = {"real": ("setReal", "setFloat64"), "int": ("setInteger", "setInt32"),
-            "bool": ("setBoolean", "setBoolean")}
-_CONVERT = {"real": float, "int": lambda x: int(round(x)), "bool": bool}
+def _open(comp: Component, start_time: float, stop_time: float) -> FMUSlave:
+    """The component's FMU instantiated and initialized with its parameters."""
+    path = Path(comp.fmu)
+    if not path.is_file():
+        raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
+    try:
+        s = FMUSlave(path, comp.name, comp.unpacked, logging_on=True, keep_messages=5)
+    except Exception as exc:
+        raise CosimError(f"component {comp.name!r} at t = {start_time:.6g} s: instantiate "
+                         f"failed: {exc}", time=start_time) from exc
+    try:
+        fmi = f"fmi{s.version}"
+        _call(s, "initialize", f"{fmi}EnterInitializationMode", start_time,
+              s.enter_initialization, start_time, stop_time)
+        for name, value in comp.parameters.items():
+            _call(s, "initialize", f"{fmi}Set of {name}", start_time, s.set_vr,
+                  s.vr[_variable(s, name)], s.type[name], value)
+        _call(s, "initialize", f"{fmi}ExitInitializationMode", start_time,
+              s.exit_initialization)
+    except BaseException:
+        _close(s)
+        raise
+    return s
+
+
+def _batches(s: FMUSlave, names: Sequence[str]) -> list[Batch]:
+    """``names`` grouped for one get/set call per type (reals, the bulk of the coupling,
+    into preallocated ctypes arrays: fmpy's getReal/setReal allocate on every call)."""
+    for name in names:
+        _variable(s, name)
+    try:
+        return s.batch(names)
+    except ValueError as exc:
+        raise CosimError(f"component {s.name!r}: {exc}") from None
+
+
+def _get(s: FMUSlave, batches: list[Batch], out: np.ndarray, t: float) -> None:
+    """Read the batches into ``out``; a failing call raises CosimError naming the component,
+    the variables, the time and the FMI function."""
+    for b in batches:
+        fun = f"fmi{s.version}Get{b.fmi_type}"
+        _call(s, f"{fun} of {', '.join(b.names)}", fun, t, s.get_batch, b, out)
+
+
+def _set(s: FMUSlave, batches: list[Batch], values: np.ndarray, t: float) -> None:
+    """Write the batches from ``values``; failures as :func:`_get`."""
+    for b in batches:
+        fun = f"fmi{s.version}Set{b.fmi_type}"
+        _call(s, f"{fun} of {', '.join(b.names)}", fun, t, s.set_batch, b, values)
+
+
+def _close(s: FMUSlave) -> None:
+    """Terminate (a failed instance may refuse) and free; after fmiFatal, neither."""
+    try:
+        if not s.fatal:
+            s.terminate()
+    except Exception:  # noqa: BLE001 - a failed instance may refuse; free it anyway
+        pass
+    finally:
+        s.close()
 
 
 def _grid(components: Sequence[Component], t_end: float) -> tuple[float, dict[str, int], int]:
@@ -402,11 +237,11 @@ class Master:
         self.timing = {c.name: 0.0 for c in self.components}
         t_start = perf_counter()
         data = np.zeros((n + 1, len(record)))
-        slaves: dict[str, Slave] = {}
+        slaves: dict[str, FMUSlave] = {}
         rows = 0  # rows of data really recorded: a failure keeps exactly these
         try:
             for c in self.components:
-                slaves[c.name] = Slave(c, 0.0, t_end)
+                slaves[c.name] = _open(c, 0.0, t_end)
             plan = self._plan(slaves, record)
             self.timing["setup"] = perf_counter() - t_start  # instantiation, initialization
             values = np.array([self._initial_value(src, slaves, inputs) for src in plan.sources])
@@ -427,7 +262,7 @@ class Master:
             raise
         finally:
             for s in slaves.values():
-                s.close()
+                _close(s)
         return _structured(data, h, record)
 
     def _plan(self, slaves, record) -> _Plan:
@@ -437,13 +272,14 @@ class Master:
         ins, outs, recs = {}, {}, {}
         for name, s in slaves.items():
             into = [c for c in self.connections if _split(c.dst)[0] == name]
-            ins[name] = (s.batch([_split(c.dst)[1] for c in into]),
+            ins[name] = (_batches(s, [_split(c.dst)[1] for c in into]),
                          np.array([index[c.src] for c in into], dtype=int))
             mine = [src for src in sources if _split(src)[0] == name]
-            outs[name] = (s.batch([_split(src)[1] for src in mine]),
+            outs[name] = (_batches(s, [_split(src)[1] for src in mine]),
                           np.array([index[src] for src in mine], dtype=int))
             cols = [i for i, ref in enumerate(record) if _split(ref)[0] == name]
-            recs[name] = (s.batch([_split(record[i])[1] for i in cols]), np.array(cols, int))
+            recs[name] = (_batches(s, [_split(record[i])[1] for i in cols]),
+                          np.array(cols, int))
         for ref in record:
             if _split(ref)[0] not in slaves:
                 raise ValueError(f"recorded variable {ref!r}: unknown component")
@@ -457,7 +293,9 @@ class Master:
         if comp == INPUTS:
             return float(inputs[var](0.0))
         s = slaves[comp]
-        return s._call(f"get {var!r} (initial value)", 0.0, s.get, var)
+        got = np.empty(1)
+        _get(s, _batches(s, [var]), got, 0.0)
+        return got[0]
 
     def _grid_step(self, t, k, ratios, slaves, values, inputs, plan):
         """One grid step from ``t``: every component due at grid point ``k`` steps."""
@@ -469,14 +307,14 @@ class Master:
                 continue
             s = slaves[c.name]
             batch, src = plan.ins[c.name]
-            s.set_batch(batch, snapshot[src], t)
+            _set(s, batch, snapshot[src], t)
             t0 = perf_counter()
-            s.do_step(t, c.step)
+            _call(s, "doStep", f"fmi{s.version}DoStep", t, s.step, t, c.step)
             self.timing[c.name] += perf_counter() - t0
             batch, dst = plan.outs[c.name]
             if len(dst):
                 got = np.empty(len(dst))
-                s.get_batch(batch, got, t + c.step)
+                _get(s, batch, got, t + c.step)
                 values[dst] = got
 
     @staticmethod
@@ -484,7 +322,7 @@ class Master:
         for name, (batch, cols) in plan.recs.items():
             if len(cols):
                 got = np.empty(len(cols))
-                slaves[name].get_batch(batch, got, t)
+                _get(slaves[name], batch, got, t)
                 row[cols] = got
 
 
