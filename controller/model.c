@@ -297,15 +297,6 @@ MStatus model_initialize(ModelData *m, double t, const Logger *log) {
 
 /* ---- accessors: one switch per type, unknown references are errors ----------------- */
 
-static MStatus unexpected(unsigned vr, const char *type, const Logger *log) {
-    if (vr < N_VARIABLES)
-        model_log(log, M_ERROR, "variable %s (value reference %u) is not of type %s",
-                  model_variable_name(vr), vr, type);
-    else
-        model_log(log, M_ERROR, "Unexpected value reference: %u", vr);
-    return M_ERROR;
-}
-
 MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Logger *log) {
     switch (vr) {
     case vr_x_target: case vr_y_target: case vr_z_target:
@@ -334,14 +325,14 @@ MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Log
     case vr_motor2_max: *value = m->motor2_max; return M_OK;
     case vr_swing_min: *value = m->swing_min; return M_OK;
     case vr_swing_max: *value = m->swing_max; return M_OK;
-    default: return unexpected(vr, "Real", log);
+    default: return model_unexpected(vr, "Real", log);
     }
 }
 
 MStatus model_get_integer(const ModelData *m, unsigned vr, int *value, const Logger *log) {
     switch (vr) {
     case vr_status: *value = m->status; return M_OK;
-    default: return unexpected(vr, "Integer", log);
+    default: return model_unexpected(vr, "Integer", log);
     }
 }
 
@@ -351,36 +342,19 @@ MStatus model_get_boolean(const ModelData *m, unsigned vr, int *value, const Log
     case vr_feedback: *value = m->feedback; return M_OK;
     case vr_redundant: *value = m->redundant; return M_OK;
     case vr_integral: *value = m->integral; return M_OK;
-    default: return unexpected(vr, "Boolean", log);
+    default: return model_unexpected(vr, "Boolean", log);
     }
-}
-
-static MStatus refuse(unsigned vr, double value, const char *allowed, double keep,
-                      const Logger *log) {
-    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", model_variable_name(vr),
-              value, allowed, keep);
-    return M_ERROR;
 }
 
 /* Store a fixed parameter: refused after initialization and when outside its range. */
 static MStatus set_fixed(double *slot, unsigned vr, double value, int positive, int initialized,
                          const Logger *log) {
-    if (initialized) {
-        model_log(log, M_ERROR, "%s is a fixed parameter: set it before "
-                  "ExitInitializationMode", model_variable_name(vr));
-        return M_ERROR;
-    }
+    if (initialized) return model_locked(vr, log);
     if (!isfinite(value) || (positive && !(value > 0.0)))
-        return refuse(vr, value, positive ? "it must be positive and finite" :
-                      "it must be finite", *slot, log);
+        return model_refuse(vr, value, positive ? "it must be positive and finite" :
+                            "it must be finite", *slot, log);
     *slot = value;
     return M_OK;
-}
-
-static MStatus not_settable(unsigned vr, const Logger *log) {
-    model_log(log, M_ERROR, "variable %s (value reference %u) is an output or the time; it "
-              "cannot be set", model_variable_name(vr), vr);
-    return M_ERROR;
 }
 
 MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
@@ -393,18 +367,18 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
     case vr_k_i1_n_per_mm: case vr_k_i2_n_per_mm: case vr_k_i3_n_per_mm: {
         double *k = &m->k_n_per_mm[vr - vr_k_i1_n_per_mm];
         if (!(value > 0.0 && isfinite(value)))
-            return refuse(vr, value, "it must be positive and finite [N/mm]", *k, log);
+            return model_refuse(vr, value, "it must be positive and finite [N/mm]", *k, log);
         *k = value; return M_OK;
     }
     case vr_integral_time:
         if (!(value > 0.0 && isfinite(value)))
-            return refuse(vr, value, "it must be positive and finite [s]", m->integral_time,
-                          log);
+            return model_refuse(vr, value, "it must be positive and finite [s]",
+                                m->integral_time, log);
         m->integral_time = value; return M_OK;
     case vr_max_correction:
         if (!(value > 0.0))
-            return refuse(vr, value, "it must be positive [m] (inf: no bound)",
-                          m->max_correction, log);
+            return model_refuse(vr, value, "it must be positive [m] (inf: no bound)",
+                                m->max_correction, log);
         m->max_correction = value; return M_OK;
     case vr_sample_period: return set_fixed(&m->sample_period, vr, value, 1, initialized, log);
     case vr_base_inradius: return set_fixed(&m->base_inradius, vr, value, 1, initialized, log);
@@ -426,8 +400,8 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
     case vr_theta_22_target: case vr_theta_31_target: case vr_theta_32_target:
     case vr_phi_1_target: case vr_phi_2_target: case vr_phi_3_target:
     case vr_dP_i1: case vr_dP_i2: case vr_dP_i3:
-        return not_settable(vr, log);
-    default: return unexpected(vr, "Real", log);
+        return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Real", log);
     }
 }
 
@@ -435,8 +409,8 @@ MStatus model_set_integer(ModelData *m, unsigned vr, int value, int initialized,
                           const Logger *log) {
     (void)m; (void)value; (void)initialized;
     switch (vr) {
-    case vr_status: return not_settable(vr, log);
-    default: return unexpected(vr, "Integer", log);
+    case vr_status: return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Integer", log);
     }
 }
 
@@ -449,7 +423,7 @@ MStatus model_set_boolean(ModelData *m, unsigned vr, int value, int initialized,
     case vr_redundant: m->redundant = value != 0; return M_OK;
     case vr_integral: m->integral = value != 0; if (!m->integral) memset(m->z, 0, sizeof m->z);
         return M_OK;
-    case vr_swings_driven: return not_settable(vr, log);
-    default: return unexpected(vr, "Boolean", log);
+    case vr_swings_driven: return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Boolean", log);
     }
 }

@@ -128,11 +128,12 @@ def test_each_c_fmu_is_one_folder_with_its_c_and_its_build(folder):
         assert (here / "variables.py").exists()
 
 
-def test_the_glue_is_one_folder_and_defines_the_model_log_once():
+def test_the_glue_is_one_folder_and_defines_the_models_logging_once():
     glue = ROOT / "fmus" / "cglue"
     assert (glue / "model.h").exists() and (glue / "fmi" / "fmi2Functions.h").exists()
     c_files = [ROOT / f for f in _tracked() if f.endswith(".c")]
-    for fn in ("model_log", "model_variable_name"):
+    for fn in ("model_log", "model_variable_name", "model_unexpected", "model_refuse",
+               "model_locked", "model_not_settable"):
         defining = [f.relative_to(ROOT).as_posix() for f in c_files
                     if re.search(rf"^\S.*\b{fn}\([^;]*\)\s*{{", f.read_text(), re.M)]
         assert defining == ["fmus/cglue/cosimulation.c"], (fn, defining)
@@ -167,6 +168,15 @@ def test_the_host_helpers_have_one_home(helper):
     homes = [f.relative_to(ROOT).as_posix() for f in files
              if re.search(rf"^\s*def _?{helper}\(", f.read_text(), re.M)]
     assert homes == ["fmus/hosts.py"], homes
+
+
+def test_one_fmu_slave_class_instantiates_fmus_for_the_project():
+    """fmpy's FMU2Slave / FMU3Slave are opened in fmus/slave.py only (the master, the bench
+    and the tests use its FMUSlave; a test may still call fmpy directly as a host)."""
+    files = [f for f in _tracked() if f.endswith(".py") and f.split("/")[0] in
+             (*PACKAGES, "bench")]
+    users = [f for f in files if re.search(r"FMU[23]Slave\(", (ROOT / f).read_text())]
+    assert users == ["fmus/slave.py"], users
 
 
 def test_the_plant_lives_in_its_own_package_and_figures_are_not_shipped():

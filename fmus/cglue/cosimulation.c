@@ -25,6 +25,34 @@ const char *model_variable_name(unsigned vr) {
     return vr < N_VARIABLES ? NAMES[vr] : "?";
 }
 
+MStatus model_unexpected(unsigned vr, const char *type, const Logger *log) {
+    if (vr < N_VARIABLES)
+        model_log(log, M_ERROR, "variable %s (value reference %u) is not of type %s",
+                  model_variable_name(vr), vr, type);
+    else
+        model_log(log, M_ERROR, "Unexpected value reference: %u", vr);
+    return M_ERROR;
+}
+
+MStatus model_refuse(unsigned vr, double value, const char *allowed, double keep,
+                     const Logger *log) {
+    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", model_variable_name(vr),
+              value, allowed, keep);
+    return M_ERROR;
+}
+
+MStatus model_locked(unsigned vr, const Logger *log) {
+    model_log(log, M_ERROR, "%s is a fixed parameter: set it before ExitInitializationMode",
+              model_variable_name(vr));
+    return M_ERROR;
+}
+
+MStatus model_not_settable(unsigned vr, const Logger *log) {
+    model_log(log, M_ERROR, "variable %s (value reference %u) is an output or the time; it "
+              "cannot be set", model_variable_name(vr), vr);
+    return M_ERROR;
+}
+
 static void route(void *ctx, MStatus status, const char *message) {
     Instance *inst = (Instance *)ctx;
     if (status < M_WARNING && !inst->logging_on) return;  /* warnings and errors always */

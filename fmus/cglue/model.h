@@ -26,6 +26,15 @@ void model_log(const Logger *log, MStatus status, const char *fmt, ...)
     ;
 
 const char *model_variable_name(unsigned vr);
+/* The accessors' refusals, each logged as an error naming the variable; they return M_ERROR:
+ * a value reference unknown or not of that type, a value outside what is allowed (`keep`
+ * is the value kept), a fixed parameter set after initialization, an output or the time
+ * set. */
+MStatus model_unexpected(unsigned vr, const char *type, const Logger *log);
+MStatus model_refuse(unsigned vr, double value, const char *allowed, double keep,
+                     const Logger *log);
+MStatus model_locked(unsigned vr, const Logger *log);
+MStatus model_not_settable(unsigned vr, const Logger *log);
 
 /* Implemented by each model (model.c). */
 void model_defaults(ModelData *m);

@@ -78,15 +78,6 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
 
 /* ---- accessors: one switch per type, unknown references are errors ----------------- */
 
-static MStatus unexpected(unsigned vr, const char *type, const Logger *log) {
-    if (vr < N_VARIABLES)
-        model_log(log, M_ERROR, "variable %s (value reference %u) is not of type %s",
-                  model_variable_name(vr), vr, type);
-    else
-        model_log(log, M_ERROR, "Unexpected value reference: %u", vr);
-    return M_ERROR;
-}
-
 MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Logger *log) {
     switch (vr) {
     case vr_x_target: case vr_y_target: case vr_z_target:
@@ -107,41 +98,22 @@ MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Log
     case vr_load_on_time: *value = m->load_on_time; return M_OK;
     case vr_feedback_on_time: *value = m->feedback_on_time; return M_OK;
     case vr_sample_period: *value = m->sample_period; return M_OK;
-    default: return unexpected(vr, "Real", log);
+    default: return model_unexpected(vr, "Real", log);
     }
 }
 
 MStatus model_get_integer(const ModelData *m, unsigned vr, int *value, const Logger *log) {
     switch (vr) {
     case vr_profile: *value = m->profile; return M_OK;
-    default: return unexpected(vr, "Integer", log);
+    default: return model_unexpected(vr, "Integer", log);
     }
 }
 
 MStatus model_get_boolean(const ModelData *m, unsigned vr, int *value, const Logger *log) {
     switch (vr) {
     case vr_feedback: *value = m->feedback; return M_OK;
-    default: return unexpected(vr, "Boolean", log);
+    default: return model_unexpected(vr, "Boolean", log);
     }
-}
-
-static MStatus refuse(unsigned vr, double value, const char *allowed, double keep,
-                      const Logger *log) {
-    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", model_variable_name(vr),
-              value, allowed, keep);
-    return M_ERROR;
-}
-
-static MStatus locked(unsigned vr, const Logger *log) {
-    model_log(log, M_ERROR, "%s is a fixed parameter: set it before ExitInitializationMode",
-              model_variable_name(vr));
-    return M_ERROR;
-}
-
-static MStatus not_settable(unsigned vr, const Logger *log) {
-    model_log(log, M_ERROR, "variable %s (value reference %u) is an output or the time; it "
-              "cannot be set", model_variable_name(vr), vr);
-    return M_ERROR;
 }
 
 /* Store a fixed real parameter: refused after initialization and when outside its range.
@@ -149,8 +121,8 @@ static MStatus not_settable(unsigned vr, const Logger *log) {
  * reads them in initialization mode sees the trajectory's start. */
 static MStatus set_fixed(ModelData *m, double *slot, unsigned vr, double value, double lo,
                          const char *allowed, int initialized, const Logger *log) {
-    if (initialized) return locked(vr, log);
-    if (!isfinite(value) || value < lo) return refuse(vr, value, allowed, *slot, log);
+    if (initialized) return model_locked(vr, log);
+    if (!isfinite(value) || value < lo) return model_refuse(vr, value, allowed, *slot, log);
     *slot = value;
     evaluate(m, 0.0);
     return M_OK;
@@ -182,17 +154,17 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
         return set_fixed(m, &m->feedback_on_time, vr, value, -HUGE_VAL,
                          "it must be finite [s]", initialized, log);
     case vr_sample_period:
-        if (initialized) return locked(vr, log);
+        if (initialized) return model_locked(vr, log);
         if (!(value > 0.0 && isfinite(value)))
-            return refuse(vr, value, "it must be positive and finite [s]", m->sample_period,
-                          log);
+            return model_refuse(vr, value, "it must be positive and finite [s]",
+                                m->sample_period, log);
         m->sample_period = value;
         return M_OK;
     case vr_time: case vr_x_target: case vr_y_target: case vr_z_target:
     case vr_xi_target: case vr_eta_target: case vr_zeta_target:
     case vr_f_ox: case vr_f_oy: case vr_f_oz: case vr_t_ox: case vr_t_oy: case vr_t_oz:
-        return not_settable(vr, log);
-    default: return unexpected(vr, "Real", log);
+        return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Real", log);
     }
 }
 
@@ -200,7 +172,7 @@ MStatus model_set_integer(ModelData *m, unsigned vr, int value, int initialized,
                           const Logger *log) {
     switch (vr) {
     case vr_profile:
-        if (initialized) return locked(vr, log);
+        if (initialized) return model_locked(vr, log);
         if (value != PROFILE_QUINTIC && value != PROFILE_LINEAR) {
             model_log(log, M_ERROR, "profile = %d is not allowed: it must be %d (quintic) or "
                       "%d (linear); keeping %d", value, PROFILE_QUINTIC, PROFILE_LINEAR,
@@ -210,7 +182,7 @@ MStatus model_set_integer(ModelData *m, unsigned vr, int value, int initialized,
         m->profile = value;
         evaluate(m, 0.0);
         return M_OK;
-    default: return unexpected(vr, "Integer", log);
+    default: return model_unexpected(vr, "Integer", log);
     }
 }
 
@@ -218,7 +190,7 @@ MStatus model_set_boolean(ModelData *m, unsigned vr, int value, int initialized,
                           const Logger *log) {
     (void)m; (void)value; (void)initialized;
     switch (vr) {
-    case vr_feedback: return not_settable(vr, log);
-    default: return unexpected(vr, "Boolean", log);
+    case vr_feedback: return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Boolean", log);
     }
 }
