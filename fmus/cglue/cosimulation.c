@@ -185,12 +185,7 @@ MStatus cs_set_boolean(Instance *inst, unsigned vr, int value) {
 }
 
 MStatus cs_no_such_variable(Instance *inst, unsigned vr, const char *type) {
-    if (vr < N_VARIABLES)
-        cs_log(inst, M_ERROR, "variable %s (value reference %u) is not of type %s",
-               model_variable_name(vr), vr, type);
-    else
-        cs_log(inst, M_ERROR, "Unexpected value reference: %u", vr);
-    return M_ERROR;
+    return model_unexpected(vr, type, &inst->logger);
 }
 
 InstanceState *cs_get_state(Instance *inst, InstanceState *reuse) {
