@@ -11,9 +11,9 @@ machine: compare ratios.
 import argparse
 import statistics
 
-from cosim.master import Master
-from cosim.run import RECORD, ensure_fmus, system
-from cosim.scenario import load_scenario
+from cosim.engine.master import Master
+from cosim.engine.run import RECORD, ensure_fmus, system
+from cosim.engine.scenario import load_scenario
 
 
 def main():

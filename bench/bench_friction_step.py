@@ -2,7 +2,7 @@
 
     python bench/bench_friction_step.py [--steps 4 2 1 0.5 0.25]
 
-Runs fig13b and fig13c in-process (cosim.inprocess, the friction plant) at each internal step
+Runs fig13b and fig13c in-process (cosim.engine.inprocess, the friction plant) at each internal step
 [ms] and prints, against the finest step: the standing internal force (rms |f_i| over 3-6 s)
 and its difference, the rms difference of the internal forces over the run in % of the
 finest standing force, and the largest pose differences. Where a gearhead sticks depends on
@@ -31,8 +31,8 @@ def main() -> int:
     args = ap.parse_args()
     from test_plant_accuracy import deviations, on_the_grid
 
-    from cosim.inprocess import run_inprocess
-    from cosim.scenario import load_scenario
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
 
     steps = sorted(args.steps, reverse=True)
     for name in ("fig13b", "fig13c"):

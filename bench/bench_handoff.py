@@ -30,11 +30,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.export import export_ssp, python_host_env
-from cosim.master import Master
-from cosim.run import RECORD, ensure_fmus
-from cosim.scenario import load_scenario
-from cosim.ssp import cleanup, read_ssp
+from cosim.engine.master import Master
+from cosim.engine.run import RECORD, ensure_fmus
+from cosim.engine.scenario import load_scenario
+from cosim.engine.ssp import cleanup, read_ssp
+from cosim.handoff.export import export_ssp, python_host_env
 
 
 def ecos_cli(tmp: Path) -> str:
@@ -112,9 +112,9 @@ def main():
 #: our master on the package in a fresh process (imports, unpacking and the run)
 FRESH = """
 import sys
-from cosim.master import Master
-from cosim.run import RECORD
-from cosim.ssp import cleanup, read_ssp
+from cosim.engine.master import Master
+from cosim.engine.run import RECORD
+from cosim.engine.ssp import cleanup, read_ssp
 back = read_ssp(sys.argv[1])
 record = [r for r in RECORD if r.split(".")[0] in {c.name for c in back.components}]
 Master(back.components, back.connections, "jacobi", back.initial).run(

@@ -79,9 +79,9 @@ def plant_fmu(fmu: Path) -> tuple[float, float]:
 
 
 def cosim_fig13c(fmus: dict) -> tuple[float, float, dict]:
-    from cosim.master import Master
-    from cosim.run import RECORD, system
-    from cosim.scenario import load_scenario
+    from cosim.engine.master import Master
+    from cosim.engine.run import RECORD, system
+    from cosim.engine.scenario import load_scenario
 
     sc = load_scenario("fig13c")
     comps, cons, inputs = system(sc, fmus)
@@ -93,8 +93,8 @@ def cosim_fig13c(fmus: dict) -> tuple[float, float, dict]:
 def accuracy() -> list[tuple[str, tuple[float, float, float]]]:
     from test_plant_accuracy import REFERENCE, deviations, on_the_grid, standing_force
 
-    from cosim.inprocess import run_inprocess
-    from cosim.scenario import load_scenario
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
     from models.plant.params import load_plant_params
 
     pp = load_plant_params().without_friction()  # as the reference
@@ -116,7 +116,7 @@ def main() -> None:
     args = ap.parse_args()
     import exudyn
 
-    from cosim.run import ensure_fmus
+    from cosim.engine.run import ensure_fmus
     from fmus.plant.build import build
 
     print(f"Exudyn {exudyn.__version__}, module {exudyn.__dict__.get('_compiledModuleName')}")

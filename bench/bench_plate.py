@@ -52,7 +52,7 @@ def _hold(plate: str, steps: int) -> tuple[float, float, tuple]:
 
 def _move(plate: str, steps: int) -> tuple[float, float, tuple]:
     """The same from fig13c's start: the quintic move out of the singular pose."""
-    from cosim.scenario import load_scenario, quintic
+    from cosim.engine.scenario import load_scenario, quintic
 
     sc = load_scenario("fig13c")
     st = PlantStepper(P, PP.replace("plate", plate=plate), pose=np.array(sc.start),

@@ -16,8 +16,8 @@ import time
 import numpy as np
 from dask.distributed import LocalCluster
 
-from cosim.run import ensure_fmus
-from cosim.study import load_study, run_study, study_from_dict
+from cosim.engine.run import ensure_fmus
+from cosim.study.study import load_study, run_study, study_from_dict
 
 
 def main():

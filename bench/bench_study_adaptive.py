@@ -18,8 +18,8 @@ import time
 import numpy as np
 from dask.distributed import LocalCluster
 
-from cosim.study import load_study, read_points, run_study, study_from_dict
-from cosim.study_adaptive import LEVELS, crossings
+from cosim.study.adaptive import LEVELS, crossings
+from cosim.study.study import load_study, read_points, run_study, study_from_dict
 from models.loop import CLASSES
 
 STUDIES = {"cosim": "stability_map_adaptive", "loop-model": "loop_boundary"}

@@ -2,7 +2,7 @@
 
     python bench/make_plant_reference.py [--out tests/data/plant_reference.npz]
 
-The in-process plant (cosim.inprocess, the current formulation) without gear friction
+The in-process plant (cosim.engine.inprocess, the current formulation) without gear friction
 (PlantParams.without_friction: the stick-slip levels are a discontinuity whose error is
 first order in the step, see tests/test_friction.py) at 0.5 and 0.25 ms internal steps for
 fig13b, fig13c and fig12 (k = 15, 10, 5 N/mm), sampled on the 20 ms grid: time, f_i1..3 [N],
@@ -36,8 +36,8 @@ def main() -> int:
     from test_plant_accuracy import COLUMNS, on_the_grid
     from tqdm import tqdm
 
-    from cosim.inprocess import run_inprocess
-    from cosim.scenario import load_scenario
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
     from models.plant.params import load_plant_params
 
     pp = load_plant_params().without_friction()

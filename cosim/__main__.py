@@ -20,10 +20,10 @@ PAPER_SET = ("fig13a", "fig13b", "fig13c", "fig13c_integral", "fig12", "payload"
 
 
 def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
-    from .master import CosimError
-    from .report import run_report
-    from .run import ensure_fmus, run_scenario
-    from .scenario import load_scenario
+    from .engine.master import CosimError
+    from .engine.run import ensure_fmus, run_scenario
+    from .engine.scenario import load_scenario
+    from .report.html import run_report
 
     scenarios = [v for n in names for v in load_scenario(n).variants()]  # all checked first
     fmus = ensure_fmus(fmi_version=fmi_version)
@@ -44,8 +44,8 @@ def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
 
 def _run_packages(packages, results: Path, progress: bool) -> None:
     """``run --ssp FILE``: run SSP packages in our master, write results/<system>_ssp/."""
-    from .report import run_report
-    from .run import run_package
+    from .engine.run import run_package
+    from .report.html import run_report
 
     for path in packages:
         r = run_package(path, results, progress)
@@ -56,8 +56,8 @@ def _run_packages(packages, results: Path, progress: bool) -> None:
 
 
 def _export(args) -> int:
-    from .export import export
-    from .scenario import load_scenario
+    from .engine.scenario import load_scenario
+    from .handoff.export import export
 
     sc = load_scenario(args.scenario)
     for path in export(sc, args.ssp, args.fmu, args.fmu_fmi):
@@ -67,11 +67,11 @@ def _export(args) -> int:
 
 def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
               animations: bool = True) -> Path:
-    from .master import CosimError
-    from .plots import plot_fig12, plot_fig13
-    from .report import index_page
-    from .scenario import load_scenario
-    from .summary import summary_text
+    from .engine.master import CosimError
+    from .engine.plots import plot_fig12, plot_fig13
+    from .engine.scenario import load_scenario
+    from .engine.summary import summary_text
+    from .report.html import index_page
 
     names = [v.name for n in PAPER_SET for v in load_scenario(n).variants()]
     try:
@@ -87,8 +87,8 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
     (results / "summary.txt").write_text(text)
     print(text)
     if animations:
-        from .animate import animate_runs
-        from .report import run_report
+        from .report.animate import animate_runs
+        from .report.html import run_report
 
         animate_runs([results / n for n in names], progress)
         for n in names:
@@ -99,7 +99,7 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
 
 def _study(args) -> int:
     """Run a study; a study with failed points ends with their table and exit code 1."""
-    from .study import load_study, read_points, run_study
+    from .study.study import load_study, read_points, run_study
 
     st = load_study(args.study)  # every point checked before anything runs
     out = args.results / "studies" / st.name
@@ -109,7 +109,7 @@ def _study(args) -> int:
     print(f"{res.computed} points run ({res.failed} failed), {res.finished} of {of} "
           f"finished -> {res.table}")
     _study_results(st, out)
-    from .report import study_report
+    from .report.html import study_report
 
     print(f"report: {study_report(out)}")
     failed = [r for r in read_points(st, out) if r["status"] != "ok"]
@@ -126,7 +126,7 @@ def _study_results(st, out: Path) -> None:
     """Print where the kind's results are, and the notes of a sensitivity analysis."""
     import json
 
-    from .study_plots import study_figures
+    from .study.plots import study_figures
 
     for f in study_figures(st, out):
         print(f)
@@ -144,7 +144,7 @@ def _store_warnings_as_lines():
     without the source line a warning shows by default."""
     import warnings
 
-    from .store import StoreWarning
+    from .study.store import StoreWarning
 
     default = warnings.showwarning
 
@@ -162,11 +162,11 @@ def _store_warnings_as_lines():
 
 
 def _report(path: str, results: Path, animate: bool, progress: bool) -> None:
-    from .report import report
+    from .report.html import report
 
     if animate:
-        from .animate import animate as make_gif
-        from .recorded import load_run, resolve_run
+        from .engine.recorded import load_run, resolve_run
+        from .report.animate import animate as make_gif
 
         try:
             run_dir = resolve_run(path, results)
@@ -231,11 +231,11 @@ def main(argv: list[str] | None = None) -> int:
 
     from fmus.buildtools import BuildError
 
-    from .animate import AnimationError
-    from .export import ExportError
-    from .master import CosimError
-    from .scenario import SCENARIOS, ScenarioError, load_scenario
-    from .study import StudyError, StudyInterrupted
+    from .engine.master import CosimError
+    from .engine.scenario import SCENARIOS, ScenarioError, load_scenario
+    from .handoff.export import ExportError
+    from .report.animate import AnimationError
+    from .study.study import StudyError, StudyInterrupted
 
     try:
         if args.cmd is None:
@@ -249,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.cmd == "export":
             return _export(args)
         elif args.cmd == "list":
-            from .study import STUDIES, load_study
+            from .study.study import STUDIES, load_study
 
             print("scenarios (cosim run NAME):")
             for f in sorted(SCENARIOS.glob("*.toml")):
@@ -265,18 +265,18 @@ def main(argv: list[str] | None = None) -> int:
             with _store_warnings_as_lines():
                 return _study(args)
         elif args.cmd == "animate":
-            from .animate import animate
-            from .recorded import resolve_run
+            from .engine.recorded import resolve_run
+            from .report.animate import animate
 
             run_dir = resolve_run(args.run, args.results)
             for f in animate(run_dir, args.out, args.fps, args.dpi, not args.no_progress):
                 print(f"wrote {f} ({f.stat().st_size / 1e6:.2f} MB)")
             if args.out is None:  # the default GIF: the run's report shows it
-                from .report import run_report
+                from .report.html import run_report
 
                 print(f"report: {run_report(run_dir)}")
         elif args.cmd == "friction":
-            from .friction_analysis import make
+            from .analysis.friction import make
 
             out = args.results / "friction"
             summary = make(out)

@@ -25,8 +25,8 @@ def short_run(tmp_path_factory):
     """A real run through the FMUs, short: the first 0.4 s of fig13a in results/fig13a/."""
     import dataclasses
 
-    from cosim.run import ensure_fmus, run_scenario
-    from cosim.scenario import load_scenario
+    from cosim.engine.run import ensure_fmus, run_scenario
+    from cosim.engine.scenario import load_scenario
 
     sc = dataclasses.replace(load_scenario("fig13a"), end_time_s=0.4, move_time_s=0.4)
     out = tmp_path_factory.mktemp("results")

@@ -1,6 +1,6 @@
 """A runner of the user's own for the study-engine tests (imported by the Dask workers)."""
 
-from cosim.runners import run_loop_point
+from cosim.study.runners import run_loop_point
 
 
 def fail_on_negative_gain(params: dict):
@@ -26,7 +26,7 @@ def write_often(folder: str, writer: int, n: int) -> int:
 
     import numpy as np
 
-    from cosim.store import write_point
+    from cosim.study.store import write_point
 
     failed = 0
     for i in range(n):
@@ -46,7 +46,7 @@ def read_often(folder: str, stop, counts) -> None:
     import warnings
     from pathlib import Path
 
-    from cosim.store import StoreWarning, read_record
+    from cosim.study.store import StoreWarning, read_record
 
     path = Path(folder) / ("k" * 16 + ".json")
     sound = damaged = 0

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from fmpy.util import write_csv
 
-from cosim.animate import AnimationError, Animator, animate, ffmpeg, frame_rows, state
-from cosim.recorded import load_run
+from cosim.engine.recorded import load_run
+from cosim.report.animate import AnimationError, Animator, animate, ffmpeg, frame_rows, state
 from models.figures.drawing import SIDES
 from models.geometry import input_points
 from models.kinematics import elbows, loop_residual

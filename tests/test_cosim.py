@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from fmpy.util import read_csv
 
-from cosim.inprocess import run_inprocess
-from cosim.master import CosimError
-from cosim.run import ensure_fmus, run_scenario
-from cosim.scenario import load_scenario, scenario_from_dict
-from cosim.summary import fig12_classes
+from cosim.engine.inprocess import run_inprocess
+from cosim.engine.master import CosimError
+from cosim.engine.run import ensure_fmus, run_scenario
+from cosim.engine.scenario import load_scenario, scenario_from_dict
+from cosim.engine.summary import fig12_classes
 from models.loop import worst_class
 from models.parameters import load_params
 from models.plant import internal_stiffness
@@ -184,8 +184,8 @@ def test_a_failing_set_mid_run_is_named_and_the_record_written(fmus, tmp_path, m
     there naming component, variable, time and FMI function, and writes what it recorded."""
     import json
 
-    import cosim.run as run
-    from cosim.master import Component, Connection
+    import cosim.engine.run as run
+    from cosim.engine.master import Component, Connection
     from fmus.trajectory.variables import parameters
 
     real = run.system

@@ -30,11 +30,11 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.util import read_csv
 
 from cosim.__main__ import main
-from cosim.export import export_fmu, export_ssp, python_host_env, scenario_system
-from cosim.master import Component, Master
-from cosim.run import RECORD, ensure_fmus, run_scenario
-from cosim.scenario import load_scenario
-from cosim.ssp import cleanup, read_ssp, ssp_parameter_set
+from cosim.engine.master import Component, Master
+from cosim.engine.run import RECORD, ensure_fmus, run_scenario
+from cosim.engine.scenario import load_scenario
+from cosim.engine.ssp import cleanup, read_ssp, ssp_parameter_set
+from cosim.handoff.export import export_fmu, export_ssp, python_host_env, scenario_system
 from fmus.multirate.build import wrap
 from fmus.slave import ERROR, OK, FMUSlave
 
@@ -247,9 +247,9 @@ def test_the_adapter_steps_its_fmu_at_its_own_rate(fmus, tmp_path):
 def test_a_failing_package_run_is_named_and_the_record_written(fmus, tmp_path):
     """The plant fails on a huge load step at 0.3 s: run --ssp stops there with the
     component, the time and the FMU's words, and writes what it recorded."""
-    from cosim.master import CosimError
-    from cosim.run import run_package
-    from cosim.scenario import scenario_from_dict
+    from cosim.engine.master import CosimError
+    from cosim.engine.run import run_package
+    from cosim.engine.scenario import scenario_from_dict
 
     sc = scenario_from_dict({"name": "fault", "controller": {"k_internal_n_per_mm": 15.0},
                              "motion": {"end_time_s": 1.0, "move_time_s": 0.0},

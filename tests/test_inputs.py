@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from cosim.__main__ import main
-from cosim.scenario import ScenarioError, load_scenario, scenario_from_dict
-from cosim.study import StudyError, load_study
+from cosim.engine.scenario import ScenarioError, load_scenario, scenario_from_dict
+from cosim.study.study import StudyError, load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = """name = "{name}"
@@ -125,13 +125,13 @@ def test_non_utf8_and_directory_scenario_files_are_one_clear_line(capsys, tmp_pa
 def test_a_failure_before_the_first_step_writes_no_made_up_row(tmp_path):
     """The plant refuses its parameters at initialisation: no row was computed, none is
     written (the record of a failed run holds only computed rows)."""
-    from cosim.master import CosimError
-    from cosim.run import ensure_fmus, run_scenario, system
+    from cosim.engine.master import CosimError
+    from cosim.engine.run import ensure_fmus, run_scenario, system
 
     sc = load_scenario("fig13c")
     fmus = ensure_fmus()
     comps, _, _ = system(sc, fmus)
-    import cosim.run as run
+    import cosim.engine.run as run
 
     real = run.system
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.master import Component, Connection, CosimError, Master
+from cosim.engine.master import Component, Connection, CosimError, Master
 
 K, T, Y0, H_PLANT, M = 2.0, 0.05, 0.3, 0.005, 4  # controller period 20 ms = 4 plant steps
 

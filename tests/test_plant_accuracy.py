@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.inprocess import run_inprocess
-from cosim.scenario import load_scenario
+from cosim.engine.inprocess import run_inprocess
+from cosim.engine.scenario import load_scenario
 from models.plant.params import load_plant_params
 from models.signals import INTERNAL, POSE
 

@@ -9,9 +9,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from cosim.inprocess import run_inprocess
-from cosim.scenario import load_scenario
-from cosim.summary import fig12_classes
+from cosim.engine.inprocess import run_inprocess
+from cosim.engine.scenario import load_scenario
+from cosim.engine.summary import fig12_classes
 from models.errors import ParameterError
 from models.geometry import input_points, nominal_pose
 from models.loop import worst_class
@@ -102,8 +102,8 @@ def test_fmu_parameters_select_the_fe_plate_and_its_web():
 
 
 def test_the_web_study_and_the_fe_scenario_load():
-    from cosim.runners import runner
-    from cosim.study import load_study
+    from cosim.study.runners import runner
+    from cosim.study.study import load_study
 
     st = load_study("plate_web")
     assert [p["fe_web_thickness_mm"] for p in st.points] == [0.8, 1.0, 1.2, 1.5, 2.0]
@@ -248,7 +248,7 @@ def test_fig13c_fe_through_the_fmus_as_in_process(tmp_path):
     """The plant FMU carries the reduced bodies in its resources (the models package with
     models/params/plates/): fig13c_fe's first 0.4 s through the FMUs equals the in-process
     run to round-off."""
-    from cosim.run import ensure_fmus, run_scenario
+    from cosim.engine.run import ensure_fmus, run_scenario
 
     sc = dataclasses.replace(load_scenario("fig13c_fe"), end_time_s=0.4, move_time_s=0.4)
     ours = run_inprocess(sc)

@@ -226,8 +226,8 @@ def test_the_whole_system_runs_all_fmi3(tmp_path):
     """Controller and plant in FMI 3.0 through our master: the FMI 2.0 system's results."""
     import dataclasses
 
-    from cosim.run import ensure_fmus, run_scenario
-    from cosim.scenario import load_scenario
+    from cosim.engine.run import ensure_fmus, run_scenario
+    from cosim.engine.scenario import load_scenario
 
     sc = dataclasses.replace(load_scenario("fig13c"), end_time_s=0.4, move_time_s=0.4)
     fmus = ensure_fmus(fmi_version=3)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cosim.__main__ import main
-from cosim.animate import animate
-from cosim.report import index_page, run_report
+from cosim.report.animate import animate
+from cosim.report.html import index_page, run_report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 needs_chromium = pytest.mark.skipif(

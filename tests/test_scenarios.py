@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from cosim.__main__ import main
-from cosim.scenario import SCENARIOS, ScenarioError, load_scenario, quintic, scenario_from_dict
+from cosim.engine.scenario import (
+    SCENARIOS,
+    ScenarioError,
+    load_scenario,
+    quintic,
+    scenario_from_dict,
+)
 
 BASE = {"name": "t", "controller": {"k_internal_n_per_mm": 15.0},
         "motion": {"end_time_s": 1.0, "move_time_s": 0.5}}

@@ -5,8 +5,8 @@ import pytest
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
 
-from cosim.master import Component, Connection, Master
-from cosim.ssp import cleanup, read_ssp, ssp_parameter_set, write_ssp
+from cosim.engine.master import Component, Connection, Master
+from cosim.engine.ssp import cleanup, read_ssp, ssp_parameter_set, write_ssp
 
 K, T, Y0 = 2.0, 0.05, 0.3  # the loop of test_master
 

@@ -95,3 +95,25 @@ def test_the_plant_lives_in_its_own_package_and_figures_are_not_shipped():
     assert "figures" in NOT_SHIPPED
     plant = {m for m in _graph() if m.startswith("models.plant")}
     assert not any(d.startswith("models.figures") for m in plant for d in _graph()[m])
+
+
+# cosim's subpackages in layers: a subpackage imports only those of a lower layer (and the
+# foundation); the command line (cosim.__main__) sits on top of them all
+COSIM_LAYERS = {"engine": 0, "handoff": 1, "analysis": 1, "study": 2, "report": 3}
+
+
+def test_cosim_is_its_subpackages_and_each_imports_only_lower_layers():
+    loose = sorted(p.name for p in (ROOT / "cosim").glob("*.py")
+                   if p.name not in ("__init__.py", "__main__.py"))
+    assert not loose, f"modules beside the subpackages: {loose}"
+    assert {p.parent.name for p in (ROOT / "cosim").glob("*/__init__.py")} == set(COSIM_LAYERS)
+    up = {}
+    for m, deps in _graph().items():
+        parts = m.split(".")
+        if parts[0] != "cosim" or len(parts) < 3:
+            continue
+        for d in deps:
+            sub = d.split(".")[1] if d.startswith("cosim.") else None
+            if sub and sub != parts[1] and COSIM_LAYERS[sub] >= COSIM_LAYERS[parts[1]]:
+                up.setdefault(m, []).append(d)
+    assert not up, up

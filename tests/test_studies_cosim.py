@@ -6,10 +6,10 @@ import functools
 import numpy as np
 import pytest
 
-from cosim.analysis import identify, mode_response, predict_class
-from cosim.scenario import load_scenario
-from cosim.study import StudyError, load_study, read_points, run_study, study_from_dict
-from cosim.study_plots import class_grid, stability_map
+from cosim.analysis.stability import identify, mode_response, predict_class
+from cosim.engine.scenario import load_scenario
+from cosim.study.plots import class_grid, stability_map
+from cosim.study.study import StudyError, load_study, read_points, run_study, study_from_dict
 from models.loop import CLASSES
 
 

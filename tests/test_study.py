@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from cosim.study import StudyError, load_study, read_points, run_study, study_from_dict
-from cosim.study_plots import class_grid, stability_map
+from cosim.study.plots import class_grid, stability_map
+from cosim.study.study import StudyError, load_study, read_points, run_study, study_from_dict
 
 BASE = {"name": "t", "runner": "loop-model",
         "fixed": {"sample_period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 80},

@@ -11,7 +11,7 @@ import dask
 import pytest
 
 from cosim.__main__ import main
-from cosim.study import load_study, run_study, study_from_dict
+from cosim.study.study import load_study, run_study, study_from_dict
 
 METRICS = ["standing_internal_force_n", "steady_internal_force_n", "overshoot_size",
            "peak_torque_ratio"]

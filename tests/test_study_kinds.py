@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from cosim.__main__ import main
-from cosim.report import study_report
-from cosim.runners import run_loop_point
-from cosim.study import StudyError, load_study, read_points, run_study, study_from_dict
-from cosim.study_adaptive import crossings, levels
-from cosim.study_plots import study_figures
+from cosim.report.html import study_report
+from cosim.study.adaptive import crossings, levels
+from cosim.study.plots import study_figures
+from cosim.study.runners import run_loop_point
+from cosim.study.study import StudyError, load_study, read_points, run_study, study_from_dict
 from models.loop import CLASSES
 
 LOOP = {"sample_period_s": 0.02, "servo_tau_s": 0.035, "delay": 1}
@@ -53,7 +53,7 @@ def test_adaptive_boundary_within_one_cell_of_a_20x20_grid_with_a_third_of_its_p
 
 
 def test_a_log_axis_maps_its_ends_exactly_and_stored_points_at_them_belong():
-    from cosim.study_adaptive import belongs, to_param, to_unit
+    from cosim.study.adaptive import belongs, to_param, to_unit
 
     spec = dict(ADAPTIVE["adaptive"], x_scale="log", y_scale="linear", x_bounds=[5.0, 200.0])
     assert (to_param(spec, "x", 0.0), to_param(spec, "x", 1.0)) == (5.0, 200.0)

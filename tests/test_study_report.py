@@ -6,8 +6,8 @@ import re
 import pytest
 from test_report import figures_in_view, needs_chromium, render
 
-from cosim.report import study_report
-from cosim.study import run_study, study_from_dict
+from cosim.report.html import study_report
+from cosim.study.study import run_study, study_from_dict
 
 LOOP = {"sample_period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 60}
 KINDS = {
@@ -28,7 +28,7 @@ def report(request, tmp_path_factory):
     out = tmp_path_factory.mktemp(request.param)
     st = study_from_dict(KINDS[request.param])
     run_study(st, out, n_workers=1, progress=False)
-    from cosim.study_plots import study_figures
+    from cosim.study.plots import study_figures
 
     study_figures(st, out)
     return request.param, out, study_report(out)

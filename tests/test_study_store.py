@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from cosim.store import StoreWarning, read_record
-from cosim.study import read_points, run_study, study_from_dict
+from cosim.study.store import StoreWarning, read_record
+from cosim.study.study import read_points, run_study, study_from_dict
 
 HERE = Path(__file__).parent
 BASE = {"name": "t", "runner": "loop-model",
@@ -119,7 +119,7 @@ def test_ctrl_c_stops_cleanly_with_exit_130_and_a_rerun_resumes(tmp_path):
     kept = len(list(pts.glob("*.json")))
     assert 2 <= kept < 16 and not list(pts.glob(".*.tmp"))
     sys.path.insert(0, str(HERE))
-    from cosim.study import load_study
+    from cosim.study.study import load_study
 
     st = load_study(study)
     again = run_study(st, tmp_path / "studies" / "slow", n_workers=2, progress=False)

@@ -1,5 +1,5 @@
 """The trajectory source FMU (trajectory/, on the shared glue cglue/): its outputs are the
-scenario's signals to the last bit (cosim.scenario.quintic, the load step, the feedback
+scenario's signals to the last bit (cosim.engine.scenario.quintic, the load step, the feedback
 switch), sampled and held; misuse is refused with a message, never a crash; and the system
 with it runs exactly as the system fed by the master's ``inputs`` pseudo-component."""
 
@@ -15,9 +15,9 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim.master import Master
-from cosim.run import RECORD, ensure_fmus, system
-from cosim.scenario import load_scenario, quintic, scenario_from_dict
+from cosim.engine.master import Master
+from cosim.engine.run import RECORD, ensure_fmus, system
+from cosim.engine.scenario import load_scenario, quintic, scenario_from_dict
 from fmus.slave import ERROR, OK, FMUSlave
 from fmus.trajectory.build import ensure_trajectory_fmus
 from fmus.trajectory.variables import POSE_OUTPUTS, VARIABLES, WRENCH_OUTPUTS, parameters

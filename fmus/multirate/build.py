@@ -9,7 +9,7 @@ co-simulation FMU of it around an FMI 2.0 co-simulation FMU and its communicatio
     resources/multirate.txt        inner identifier, inner GUID, step H, the adapter's GUID
     resources/inner/               the inner FMU, unpacked
 
-The adapter exists for the FMU container (:mod:`cosim.export`), which steps every embedded
+The adapter exists for the FMU container (:mod:`cosim.handoff.export`), which steps every embedded
 FMU with one internal step.
 """
 

@@ -25,7 +25,7 @@ from ..cmodel import CModel, Variable, const
 
 #: values of the ``profile`` parameter; model.c has the same enum (generated from here)
 PROFILES = {"QUINTIC": (0, "s^3 (10 - 15 s + 6 s^2): zero velocity and acceleration at both "
-                           "ends (cosim.scenario.quintic)"),
+                           "ends (cosim.engine.scenario.quintic)"),
             "LINEAR": (1, "s: constant velocity")}
 #: the default sample period [s]: the scenarios' default plant step
 SAMPLE_PERIOD = 0.01

@@ -224,7 +224,7 @@ def run_scenario(sc: Scenario, results: Path = Path("results"), fmus=None, fmi_v
 
 def run_package(path: Path, results: Path = Path("results"), progress: bool | None = None,
                 name: str | None = None) -> RunResult:
-    """Run an SSP package (:func:`cosim.ssp.write_ssp`, e.g. ``cosim export --ssp``) in our
+    """Run an SSP package (:func:`cosim.engine.ssp.write_ssp`, e.g. ``cosim export --ssp``) in our
     master with its coupling, initial values and stop time, and write ``results/<name>/``
     (default: the system's name with ``_ssp``) as a scenario run writes it. A package
     exported from a scenario carries it: its metrics and plot are those of the scenario."""

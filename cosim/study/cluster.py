@@ -2,7 +2,7 @@
 FMUs shipped once to every worker, each result stored as it arrives, Ctrl-C a clean stop.
 
 Each point is one task running :func:`execute_point` on a worker. The worker returns the
-record, and this process (the client) writes it to the point store (:mod:`cosim.store`).
+record, and this process (the client) writes it to the point store (:mod:`cosim.study.store`).
 Workers therefore need no shared file system, only the project's Python packages.
 
 Ctrl-C: the local cluster's workers are started with SIGINT ignored (an ignored signal

@@ -3,7 +3,7 @@
 A study file (TOML) names a runner and the points to run::
 
     name = "loop-map"
-    runner = "loop-model"          # see cosim.runners
+    runner = "loop-model"          # see cosim.study.runners
     [fixed]                        # the same for every point
     sample_period_s = 0.02
     [grid]                         # cartesian product, in the order written
@@ -12,12 +12,12 @@ A study file (TOML) names a runner and the points to run::
 
 ``kind`` says how the points are chosen: ``"grid"`` (the default: ``[grid]`` and ``points``),
 ``"adaptive"`` (the class boundary over two parameters, sampled where the class changes:
-:mod:`cosim.study_adaptive`), ``"sobol"`` and ``"morris"`` (sensitivity indices over
-``[parameters]`` ranges: :mod:`cosim.study_sensitivity`).
+:mod:`cosim.study.adaptive`), ``"sobol"`` and ``"morris"`` (sensitivity indices over
+``[parameters]`` ranges: :mod:`cosim.study.sensitivity`).
 
 Each point is one task. Its result (parameters, metrics, status, error) is written to
 ``<out>/points/<key>.json`` as soon as it arrives, ``key`` a hash of the runner and the
-point's parameters, and its time series to ``<key>.npz`` (:mod:`cosim.store`: atomic
+point's parameters, and its time series to ``<key>.npz`` (:mod:`cosim.study.store`: atomic
 writes, validated reads). A rerun skips every point that has a sound result (resume); a
 damaged point file is computed again with a warning naming it; ``retry_failed`` computes the
 failed points again. A killed or interrupted study loses at most the points in flight.
@@ -40,17 +40,17 @@ from pathlib import Path
 
 from models import schema
 
-from . import study_adaptive, study_sensitivity
+from . import adaptive, sensitivity
+from .cluster import PointPool, StudyInterrupted, connect, disconnect, execute_point
 from .runners import Runner, StudyError, runner
 from .store import StoreWarning, read_record, write_atomic, write_json
-from .study_dask import PointPool, StudyInterrupted, connect, disconnect, execute_point
 
 #: the top-level keys of a study file: common, and per kind
 _COMMON = {"name", "runner", "kind", "fixed", "description"}
 KINDS = {"grid": {"grid", "points"}, "adaptive": {"adaptive"},
          "sobol": {"sobol", "parameters"}, "morris": {"morris", "parameters"}}
-STUDIES = Path(__file__).with_name("studies")
-ROOT = Path(__file__).resolve().parents[1]
+STUDIES = Path(__file__).parents[1] / "studies"
+ROOT = Path(__file__).resolve().parents[2]
 
 __all__ = ["KINDS", "StoreWarning", "Study", "StudyError", "StudyInterrupted", "StudyRun",
            "execute_point", "load_study", "read_points", "records", "run_study",
@@ -99,16 +99,16 @@ def study_from_dict(data: dict, where: str = "<dict>") -> Study:
         points, axes = _grid_points(data, fixed, run, where)
         checked = points
     elif kind == "adaptive":
-        spec = study_adaptive.parse_spec(_section(data, kind, where), fixed,
+        spec = adaptive.parse_spec(_section(data, kind, where), fixed,
                                          _partial_check(run, where), where, StudyError)
         points, axes = [], (spec["y"], spec["x"])
-        checked = [study_adaptive.point_params(spec, fixed, c)
+        checked = [adaptive.point_params(spec, fixed, c)
                    for c in itertools.product((0.0, 1.0), repeat=2)]
     else:
-        spec = study_sensitivity.parse_spec(
+        spec = sensitivity.parse_spec(
             kind, _section(data, kind, where), data.get("parameters"), fixed,
             lambda name: _field(run, name), _partial_check(run, where), where, StudyError)
-        points = study_sensitivity.sample_points(kind, spec, fixed)
+        points = sensitivity.sample_points(kind, spec, fixed)
         checked = [dict(fixed, **{k: b[end] for k, b in spec["parameters"].items()})
                    for end in (0, 1)]
     # as a whole (a cosim point's scenario: steps, times, trajectory); the points of an
@@ -257,7 +257,7 @@ def _model(study: Study) -> tuple[dict, str]:
     point), else ({}, "")."""
     if not runner(study.runner).needs_fmus:
         return {}, ""
-    from .run import ensure_fmus
+    from ..engine.run import ensure_fmus
 
     fmus = ensure_fmus()
     model = hashlib.sha256("".join(
@@ -296,21 +296,21 @@ class _Adaptive:
                  limit: int | None):
         self.study, self.model, self.limit = study, model, limit
         spec = study.spec
-        self.learner = study_adaptive.make_learner(spec)
+        self.learner = adaptive.make_learner(spec)
         self.retry = [r["params"] for r in recs if retry_failed and r["status"] != "ok"]
         for r in recs:
             if r["params"] not in self.retry:
-                self.learner.tell(study_adaptive.unit_point(spec, r["params"]),
-                                  study_adaptive.class_value(r, spec["metric"]))
+                self.learner.tell(adaptive.unit_point(spec, r["params"]),
+                                  adaptive.class_value(r, spec["metric"]))
         left = max(0, spec["max_points"] - self.learner.npoints)
         self.total = left if limit is None else min(left, limit)
 
     def __bool__(self) -> bool:
-        return self.total > 0 and (bool(self.retry) or not study_adaptive.done(
+        return self.total > 0 and (bool(self.retry) or not adaptive.done(
             self.learner, self.study.spec))
 
     def run(self, pool: PointPool) -> None:
-        study_adaptive.drive(self.learner, pool, self.study.spec, self.study.fixed,
+        adaptive.drive(self.learner, pool, self.study.spec, self.study.fixed,
                              lambda p: self.study.key(p, self.model), self.limit, self.retry)
 
 
@@ -343,7 +343,7 @@ def _adaptive_records(study: Study, pts: Path, model: str) -> list[dict]:
     recs = []
     for f in sorted(Path(pts).glob("*.json")):
         rec = read_record(f)
-        if rec is not None and study_adaptive.belongs(spec, study.fixed, rec["params"]) \
+        if rec is not None and adaptive.belongs(spec, study.fixed, rec["params"]) \
                 and study.key(rec["params"], model) == rec["key"]:
             recs.append(rec)
     return sorted(recs, key=lambda r: (r["params"][spec["y"]], r["params"][spec["x"]]))
@@ -371,7 +371,7 @@ def write_outputs(study: Study, out_dir: str | Path) -> Path:
     recs = records(study, out)
     table = write_table(study, out, [r for r in recs if r is not None])
     if study.kind in ("sobol", "morris"):
-        rows, notes = study_sensitivity.analyze(study.kind, study.spec, study.points, recs)
+        rows, notes = sensitivity.analyze(study.kind, study.spec, study.points, recs)
         _write_rows(out / "indices.csv", rows, ["metric", "parameter", "index", "value",
                                                 "conf", "used", "planned"])
         write_json(out / "indices.json", {"kind": study.kind,
@@ -379,7 +379,7 @@ def write_outputs(study: Study, out_dir: str | Path) -> Path:
                                           "rows": rows, "notes": notes})
     elif study.kind == "adaptive":
         spec = study.spec
-        rows = study_adaptive.boundary_rows(spec, [r for r in recs if r is not None])
+        rows = adaptive.boundary_rows(spec, [r for r in recs if r is not None])
         _write_rows(out / "boundary.csv", rows, ["boundary", "level", spec["y"], spec["x"]])
     return table
 

@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .recorded import RecordedRun, load_run
-from .run import INTERNAL, JOINTS
+from ..engine.recorded import RecordedRun, load_run
+from ..engine.run import INTERNAL, JOINTS
 
 MAX_WIDTH = 1100  # px, the widest a figure is shown
 
@@ -168,7 +168,7 @@ def _run_figures(run: RecordedRun) -> list[str]:
                    f'{_e(run.path)}</code> makes one, <code>python -m cosim report '
                    f'{_e(run.path)}</code> then embeds it.</p>')
     if len(run.series) > 1:
-        from .plots import plot_run
+        from ..engine.plots import plot_run
 
         buf = io.BytesIO()
         plot_run(run.scenario(), run.series, buf)
@@ -183,7 +183,7 @@ def _run_figures(run: RecordedRun) -> list[str]:
 def _joints_figure(run: RecordedRun):
     from models.parameters import load_params
 
-    from .plots import _plt
+    from ..engine.plots import _plt
 
     s, peak = run.series, load_params().actuators.peak_torque
     fig, (a, b) = _plt().subplots(2, 1, figsize=(7.7, 5.0), sharex=True)
@@ -237,7 +237,7 @@ def run_report(run_dir) -> Path:
 def _load_study(study_dir: Path):
     import dataclasses
 
-    from .study import study_from_info
+    from ..study.study import study_from_info
 
     info = json.loads((study_dir / "study.json").read_text())
     study = study_from_info(info)
@@ -279,7 +279,7 @@ def _map_figure(study, study_dir: Path) -> str:
     elif len(study.grid_axes) == 2 and study.kind in ("grid", "adaptive"):
         import tempfile
 
-        from .study_plots import adaptive_map, stability_map
+        from ..study.plots import adaptive_map, stability_map
 
         with tempfile.TemporaryDirectory() as tmp:  # the map without the predicted lines
             if study.kind == "adaptive":
@@ -302,7 +302,7 @@ def _indices_section(study, study_dir: Path) -> list[str]:
     out = []
     png = study_dir / "indices.png"
     if not png.is_file() and info["rows"]:
-        from .study_plots import indices_plot
+        from ..study.plots import indices_plot
 
         png = indices_plot(info["rows"], study.kind, png, f"study {study.name}",
                            info["confidence"])
@@ -350,7 +350,7 @@ def study_report(study_dir, point_reports: bool = True) -> Path:
     finished point when ``point_reports``: all of them up to MAX_POINT_REPORTS, else the
     failed ones; a point's report is made again only when its record is newer); returns
     its path."""
-    from .study import read_points
+    from ..study.study import read_points
 
     study_dir = Path(study_dir)
     info, study = _load_study(study_dir)
@@ -407,7 +407,7 @@ def point_report(study_dir: Path, rec: dict, study_name: str) -> Path:
 
 
 def _point_figure(series, key: str):
-    from .plots import _plt
+    from ..engine.plots import _plt
 
     t = series["time"]
     if "plant.f_i1" in series:

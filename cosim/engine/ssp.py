@@ -16,7 +16,7 @@
     the grid step on the system and the result file on the default experiment;
 * the default experiment (start and stop time).
 
-``read_ssp`` reads such a package back into the :class:`~cosim.master.Master`'s terms (the
+``read_ssp`` reads such a package back into the :class:`~cosim.engine.master.Master`'s terms (the
 file validates against the SSP 1.0 schema); packages with a system-level ParameterSet
 (``component.variable`` names, as written before) are read too.
 """
@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from .master import INPUTS, Component, Connection, _split
+from ..engine.master import INPUTS, Component, Connection, _split
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",

@@ -1,7 +1,7 @@
 """What the gear friction does: one drive on its bench, and Fig 13(a) (``cosim friction``).
 
 Two simulations, in-process (the plant's own stepper, the controller's law in Python as in
-:mod:`cosim.inprocess`), written to ``results/friction/``:
+:mod:`cosim.engine.inprocess`), written to ``results/friction/``:
 
 * ``drive.png`` / ``drive.csv``: one gearhead (models.plant.drive_bench): the motor torque
   against the output torque driving forward and backward at 1 rad/s, the friction torque
@@ -31,7 +31,7 @@ from models.plant.stepper import PlantStepper
 from models.schema import N_PER_MM
 from models.signals import JOINTS
 
-from .scenario import load_scenario, quintic
+from ..engine.scenario import load_scenario, quintic
 
 RELEASE_DEG = 5.0  # the criterion's band around the start tilt
 

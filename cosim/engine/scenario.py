@@ -47,7 +47,7 @@ from models.geometry import nominal_pose, singular_pose
 from models.kinematics import inverse_kinematics
 from models.parameters import Params, load_params
 
-SCENARIOS = Path(__file__).with_name("scenarios")
+SCENARIOS = Path(__file__).parents[1] / "scenarios"
 #: the plant's plate models (models.plant.params.PLATES; not imported: no Exudyn here)
 PLATES = ("springs", "fe")
 

@@ -24,7 +24,7 @@ from .scenario import Scenario, quintic
 def run_inprocess(sc: Scenario, internal_step: float | None = None,
                   plant_params: PlantParams | None = None,
                   params: Params | None = None) -> np.ndarray:
-    """Series with the plant columns of :data:`cosim.run.RECORD` (no controller columns);
+    """Series with the plant columns of :data:`cosim.engine.run.RECORD` (no controller columns);
     ``internal_step`` [s] overrides the plant's, ``plant_params`` the whole of plant.toml,
     ``params`` the whole of prototype.toml (plant and control law alike)."""
     if sc.coupling != "gauss-seidel" or sc.integral:

@@ -2,7 +2,7 @@
 
 ``python -m cosim export SCENARIO --ssp FILE --fmu FILE`` (:func:`export`):
 
-* the SSP package (:func:`export_ssp`) is :func:`cosim.ssp.write_ssp` of the scenario's
+* the SSP package (:func:`export_ssp`) is :func:`cosim.handoff.ssp.write_ssp` of the scenario's
   system: the controller, the plant and the trajectory source, each with its parameters and
   its communication step, no system input;
 * the single FMU (:func:`export_fmu`, FMI 2.0 or 3.0 co-simulation) is an FMU container of
@@ -17,7 +17,7 @@
     the part the container lacks. It steps the component with its own step at the start of
     each of its windows, from the inputs at that instant, as our master and ecos do.
 
-  The container's outputs are the recorded variables of :data:`cosim.run.RECORD` that are not
+  The container's outputs are the recorded variables of :data:`cosim.engine.run.RECORD` that are not
   coupled; the coupled ones are its local variables of the same name (``plant.f_i1``,
   ``ctrl.theta_11_target``). The plant inside still needs a Python with the project's
   dependencies (README: "Hand it to another tool").
@@ -31,9 +31,9 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from .master import Component, Connection, _split
-from .scenario import Scenario
-from .ssp import grid_step, write_ssp
+from ..engine.master import Component, Connection, _split
+from ..engine.scenario import Scenario
+from ..engine.ssp import grid_step, write_ssp
 
 
 class ExportError(ValueError):
@@ -42,7 +42,7 @@ class ExportError(ValueError):
 
 def scenario_system(sc: Scenario, fmus: dict[str, Path] | None = None):
     """(components, connections) of the scenario's self-contained system (FMI 2.0 FMUs)."""
-    from .run import ensure_fmus, system
+    from ..engine.run import ensure_fmus, system
 
     comps, cons, inputs = system(sc, fmus or ensure_fmus(), fmi_version=2)
     assert not inputs, "the system takes no external input"
@@ -83,7 +83,7 @@ def container_fmu(path: Path, components: Sequence[Component],
 
     from fmus.multirate.build import wrap
 
-    from .run import RECORD
+    from ..engine.run import RECORD
 
     path = Path(path)
     record = RECORD if record is None else record
@@ -156,7 +156,7 @@ def export(sc: Scenario, ssp: Path | None = None, fmu: Path | None = None,
            fmi_version: int = 2, fmus: dict[str, Path] | None = None) -> list[Path]:
     """Write the package and/or the single FMU of a scenario (a single scenario, not a
     family); returns the files written."""
-    from .run import ensure_fmus
+    from ..engine.run import ensure_fmus
 
     if sc.family:
         raise ExportError(f"scenario {sc.name!r} is a family of {len(sc.family)} runs; export "

@@ -82,8 +82,8 @@ def runner(name: str) -> Runner:
 
 @lru_cache(maxsize=1)
 def _builtin() -> dict[str, Runner]:
-    return {"loop-model": Runner("loop-model", "cosim.runners:run_loop_point", _LOOP_FIELDS),
-            "cosim": Runner("cosim", "cosim.runners:run_cosim_point", _cosim_fields(), True)}
+    return {"loop-model": Runner("loop-model", "cosim.study.runners:run_loop_point", _LOOP_FIELDS),
+            "cosim": Runner("cosim", "cosim.study.runners:run_cosim_point", _cosim_fields(), True)}
 
 
 # ---------------------------------------------------------------------------------------
@@ -152,7 +152,7 @@ def _cosim_fields() -> tuple[schema.Field, ...]:
     from fmus.plant.variables import study_fields
     from models.parameters import load_params
 
-    from .scenario import K_INTERNAL, scenario_schema
+    from ..engine.scenario import K_INTERNAL, scenario_schema
 
     scen = {f.key: f for fields in scenario_schema(load_params()).values() for f in fields}
     scen[K_INTERNAL.key] = K_INTERNAL  # one value per point (families are scenarios' own)
@@ -164,7 +164,7 @@ def _cosim_fields() -> tuple[schema.Field, ...]:
 
 
 def _known_scenario(name: str, value):
-    from .scenario import ScenarioError, load_scenario
+    from ..engine.scenario import ScenarioError, load_scenario
 
     if not isinstance(value, str):
         raise StudyError(f"{name} = {value!r} must be a scenario name or file")
@@ -177,7 +177,7 @@ def _known_scenario(name: str, value):
 
 def _cosim_scenario(params: dict, where: str):
     """The point's scenario (checked as a whole: steps, times, reachable trajectory)."""
-    from .scenario import ScenarioError, load_scenario, scenario_with
+    from ..engine.scenario import ScenarioError, load_scenario, scenario_with
 
     sc = load_scenario(params.get("scenario", "fig12")).variants()[0]
     try:
@@ -235,8 +235,8 @@ def run_cosim_point(params: dict, fmus: dict | None = None) -> tuple[dict, dict]
     """
     from fmus.plant.variables import study_parameters
 
-    from .master import Master
-    from .run import RECORD, ensure_fmus, system
+    from ..engine.master import Master
+    from ..engine.run import RECORD, ensure_fmus, system
 
     runner("cosim").check(params, "cosim point")
     sc = _cosim_scenario(params, "cosim point")
@@ -283,7 +283,7 @@ def point_metrics(sc, res) -> dict:
     (``steady_internal_force_n``, the settled value)."""
     from models.parameters import load_params
 
-    from .run import metrics
+    from ..engine.run import metrics
 
     peak_torque = load_params().actuators.peak_torque
     base = metrics(sc, res, peak_torque)

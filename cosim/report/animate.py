@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .recorded import RecordedRun, load_run
-from .run import INTERNAL, JOINTS, POSE
+from ..engine.recorded import RecordedRun, load_run
+from ..engine.run import INTERNAL, JOINTS, POSE
 
 
 def _status_names() -> dict[int, str]:
@@ -93,7 +93,7 @@ class Animator:
 
         from models.parameters import load_params
 
-        from .plots import _plt
+        from ..engine.plots import _plt
 
         check_animatable(run)
         plt = _plt()

@@ -1,5 +1,5 @@
 """Stability map of a study: the class of every point over two grid axes, with the boundary
-that :mod:`cosim.analysis` predicts from the plant's identified response drawn over it."""
+that :mod:`cosim.analysis.stability` predicts from the plant's identified response drawn over it."""
 
 from __future__ import annotations
 
@@ -140,11 +140,11 @@ def _draw_predicted(ax, predicted, x_lo, x_hi, ys, logx) -> list[tuple[str, str]
 
 
 def predicted_by_analysis(x: str, y: str):
-    """``predicted(x, y)`` from :mod:`cosim.analysis` when the axes are k_i and the slit
+    """``predicted(x, y)`` from :mod:`cosim.analysis.stability` when the axes are k_i and the slit
     stiffness (either order); None otherwise."""
     import functools
 
-    from .analysis import identify, predict_class
+    from ..analysis.stability import identify, predict_class
 
     axes = {"k_internal_n_per_mm", "slit_stiffness_n_per_mm"}
     if {x, y} != axes:
@@ -177,7 +177,7 @@ def adaptive_map(study: Study, out_dir, predicted=None, path: Path | None = None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import study_adaptive as ad
+    from . import adaptive as ad
 
     spec, recs = study.spec, read_points(study, out_dir)
     x, y = spec["x"], spec["y"]
@@ -210,7 +210,7 @@ def adaptive_map(study: Study, out_dir, predicted=None, path: Path | None = None
 def _draw_samples(ax, spec: dict, recs: list[dict]) -> None:
     from matplotlib.tri import Triangulation
 
-    from . import study_adaptive as ad
+    from . import adaptive as ad
 
     if not recs:
         return
@@ -290,7 +290,7 @@ def _index_bars(ax, rows: list[dict], kind: str, params: list[str]) -> None:
 def study_figures(study: Study, out_dir) -> list[Path]:
     """The figures of a finished study: a grid's stability map (two axes), an adaptive
     study's map and boundary, a sensitivity study's indices; with the boundary predicted by
-    :mod:`cosim.analysis` where the axes are k_i and the slit stiffness."""
+    :mod:`cosim.analysis.stability` where the axes are k_i and the slit stiffness."""
     import json
 
     out = Path(out_dir)
