@@ -177,9 +177,84 @@ def _report(path: str, results: Path, animate: bool, progress: bool) -> None:
     print(f"report: {report(path, results)}")
 
 
-def main(argv: list[str] | None = None) -> int:
+class _UsageError(Exception):
+    """A command line argparse accepts but the subcommand cannot run: ``cosim: error: ...``
+    and exit code 2, as argparse reports its own."""
+
+
+def _paper_set_cmd(args) -> int:
+    """No subcommand: the paper's set."""
+    paper_set(args.results, args.fmi, not args.no_progress, not args.no_animate)
+    return 0
+
+
+def _run_cmd(args) -> int:
+    if not args.scenarios and not args.ssp:
+        raise _UsageError("run: give scenario names or files, or --ssp FILE")
+    if args.scenarios:
+        _run(args.scenarios, args.results, args.fmi, not args.no_progress)
+    _run_packages(args.ssp, args.results, not args.no_progress)
+    return 0
+
+
+def _list_cmd(args) -> int:
+    from .engine.scenario import SCENARIOS, load_scenario
+    from .study.study import STUDIES, load_study
+
+    print("scenarios (cosim run NAME):")
+    for f in sorted(SCENARIOS.glob("*.toml")):
+        print(f"  {f.stem:18s} {load_scenario(f).description}")
+    print("studies (cosim study NAME):")
+    for f in sorted(STUDIES.glob("*.toml")):
+        print(f"  {f.stem:18s} {load_study(f).description}")
+    return 0
+
+
+def _build_cmd(args) -> int:
+    from fmus.__main__ import build
+
+    return build(args)
+
+
+def _study_cmd(args) -> int:
+    with _store_warnings_as_lines():
+        return _study(args)
+
+
+def _animate_cmd(args) -> int:
+    from .engine.recorded import resolve_run
+    from .report.animate import animate
+
+    run_dir = resolve_run(args.run, args.results)
+    for f in animate(run_dir, args.out, args.fps, args.dpi, not args.no_progress):
+        print(f"wrote {f} ({f.stat().st_size / 1e6:.2f} MB)")
+    if args.out is None:  # the default GIF: the run's report shows it
+        from .report.html import run_report
+
+        print(f"report: {run_report(run_dir)}")
+    return 0
+
+
+def _friction_cmd(args) -> int:
+    from .analysis.friction import make
+
+    out = args.results / "friction"
+    summary = make(out)
+    print(f"wrote {out}/drive.png, drive.csv, fig13a_friction.png, "
+          f"fig13a_friction.csv, summary.json")
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _report_cmd(args) -> int:
+    _report(args.path, args.results, args.animate, not args.no_progress)
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="cosim", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.set_defaults(func=_paper_set_cmd)
     ap.add_argument("--results", type=Path, default=Path("results"), help="output folder")
     ap.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="controller FMI version")
     ap.add_argument("--no-progress", action="store_true")
@@ -187,12 +262,14 @@ def main(argv: list[str] | None = None) -> int:
                     help="the paper's set without the animations (they take ~40 s)")
     sub = ap.add_subparsers(dest="cmd")
     r = sub.add_parser("run", help="run scenarios by name or path, or SSP packages (--ssp)")
+    r.set_defaults(func=_run_cmd)
     r.add_argument("scenarios", nargs="*")
     r.add_argument("--ssp", type=Path, action="append", default=[], metavar="FILE",
                    help="run an SSP package (cosim export --ssp) in our master with its "
                         "coupling and stop time; writes results/<system>_ssp/ (repeatable)")
     e = sub.add_parser("export", help="write a scenario's system as an SSP 1.0 package and/or "
                        "as one co-simulation FMU, for other tools")
+    e.set_defaults(func=_export)
     e.add_argument("scenario", help="a scenario of cosim/scenarios/ (not a family) or a file")
     e.add_argument("--ssp", type=Path, default=None, metavar="FILE",
                    help="SSP 1.0 package: the FMUs, their parameters, steps and connections")
@@ -200,12 +277,15 @@ def main(argv: list[str] | None = None) -> int:
                    help="one FMU (an FMU container) holding the whole closed loop")
     e.add_argument("--fmu-fmi", type=int, choices=(2, 3), default=2,
                    help="FMI version of the single FMU's interface (2)")
-    sub.add_parser("list", help="list the scenarios")
+    sub.add_parser("list", help="list the scenarios").set_defaults(func=_list_cmd)
     from fmus.__main__ import add_build_arguments
 
-    add_build_arguments(sub.add_parser("build", help="build the FMUs (when missing or out of "
-                                                     "date): the same as python -m fmus build"))
+    b = sub.add_parser("build", help="build the FMUs (when missing or out of date): the same as "
+                                     "python -m fmus build")
+    b.set_defaults(func=_build_cmd)
+    add_build_arguments(b)
     s = sub.add_parser("study", help="run a parameter study on Dask (by name or file)")
+    s.set_defaults(func=_study_cmd)
     s.add_argument("study", help="a study of cosim/studies/ (stability-map) or a study file")
     s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     s.add_argument("--connect-timeout", type=float, default=10.0,
@@ -215,6 +295,7 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--retry-failed", action="store_true",
                    help="run the points that failed before again (default: keep their record)")
     a = sub.add_parser("animate", help="animate a recorded run (GIF, and MP4 with ffmpeg)")
+    a.set_defaults(func=_animate_cmd)
     a.add_argument("run", help="run folder or run name (results/NAME)")
     a.add_argument("--out", type=Path, action="append", default=None,
                    help="output file, .gif or .mp4 (repeatable); default <run>/<name>.gif "
@@ -222,69 +303,32 @@ def main(argv: list[str] | None = None) -> int:
     a.add_argument("--fps", type=float, default=12.5, help="frames per second of run time")
     a.add_argument("--dpi", type=int, default=80)
     sub.add_parser("friction", help="what the gear friction does: one drive on its bench and "
-                   "Fig 13(a)'s hold, release and jam, in-process (results/friction/)")
+                   "Fig 13(a)'s hold, release and jam, in-process (results/friction/)"
+                   ).set_defaults(func=_friction_cmd)
     rp = sub.add_parser("report", help="(re)make the HTML report of a run or a study, or the "
                         "index of a folder of runs, from the recorded files")
+    rp.set_defaults(func=_report_cmd)
     rp.add_argument("path", help="run or study folder (or a run or study name)")
     rp.add_argument("--animate", action="store_true", help="animate a run first if it has no GIF")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = _parser()
     args = ap.parse_args(argv)
 
     from fmus.buildtools import BuildError
 
     from .engine.master import CosimError
-    from .engine.scenario import SCENARIOS, ScenarioError, load_scenario
+    from .engine.scenario import ScenarioError
     from .handoff.export import ExportError
     from .report.animate import AnimationError
     from .study.study import StudyError, StudyInterrupted
 
     try:
-        if args.cmd is None:
-            paper_set(args.results, args.fmi, not args.no_progress, not args.no_animate)
-        elif args.cmd == "run":
-            if not args.scenarios and not args.ssp:
-                ap.error("run: give scenario names or files, or --ssp FILE")
-            if args.scenarios:
-                _run(args.scenarios, args.results, args.fmi, not args.no_progress)
-            _run_packages(args.ssp, args.results, not args.no_progress)
-        elif args.cmd == "export":
-            return _export(args)
-        elif args.cmd == "list":
-            from .study.study import STUDIES, load_study
-
-            print("scenarios (cosim run NAME):")
-            for f in sorted(SCENARIOS.glob("*.toml")):
-                print(f"  {f.stem:18s} {load_scenario(f).description}")
-            print("studies (cosim study NAME):")
-            for f in sorted(STUDIES.glob("*.toml")):
-                print(f"  {f.stem:18s} {load_study(f).description}")
-        elif args.cmd == "build":
-            from fmus.__main__ import build
-
-            return build(args)
-        elif args.cmd == "study":
-            with _store_warnings_as_lines():
-                return _study(args)
-        elif args.cmd == "animate":
-            from .engine.recorded import resolve_run
-            from .report.animate import animate
-
-            run_dir = resolve_run(args.run, args.results)
-            for f in animate(run_dir, args.out, args.fps, args.dpi, not args.no_progress):
-                print(f"wrote {f} ({f.stat().st_size / 1e6:.2f} MB)")
-            if args.out is None:  # the default GIF: the run's report shows it
-                from .report.html import run_report
-
-                print(f"report: {run_report(run_dir)}")
-        elif args.cmd == "friction":
-            from .analysis.friction import make
-
-            out = args.results / "friction"
-            summary = make(out)
-            print(f"wrote {out}/drive.png, drive.csv, fig13a_friction.png, "
-                  f"fig13a_friction.csv, summary.json")
-            print(json.dumps(summary, indent=2))
-        elif args.cmd == "report":
-            _report(args.path, args.results, args.animate, not args.no_progress)
+        return args.func(args)
+    except _UsageError as exc:
+        ap.error(str(exc))
     except (ScenarioError, StudyError, CosimError, AnimationError, ExportError, BuildError,
             FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -295,7 +339,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    return 0
 
 
 if __name__ == "__main__":
