@@ -104,13 +104,13 @@ def offline(fresh: bool) -> None:
               f"{info['peak_rss_mb'] / 1024:.1f} GB")
     if not fresh:
         return
-    from models.plant import plate_offline
+    from models.plant.plate_fe.reduce import reduce_plate
 
     d = plate_fe.load_design()
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         # keep_full: computed, neither the committed body nor a cache is used
-        red = plate_offline.reduce_plate(d, Path(tmp), keep_full=True)[0]
+        red = reduce_plate(d, Path(tmp), keep_full=True)[0]
         ref = plate_fe.default_reduced()
         ks, ks0 = plate_fe.side_stiffness(red), plate_fe.side_stiffness(ref)
         print(f"  fresh reduction of the default design: {time.perf_counter() - t0:.0f} s "

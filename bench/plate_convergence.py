@@ -1,5 +1,5 @@
 """Full mesh-convergence check of the FE plate's default design (not a test: the refined
-level is 1.8 M DOF, ~20 min and ~5 GB): direct FE solves (models.plant.plate_offline.
+level is 1.8 M DOF, ~20 min and ~5 GB): direct FE solves (models.plant.plate_fe.direct.
 direct_side_stiffness) at the chosen mesh (models/params/plate.toml [mesh]) and refined
 (all three sizes halved; CG + BDDC there), optionally coarser levels. Prints the side
 stiffness per level and its change against the chosen mesh. Needs the [fe] extra.
@@ -21,7 +21,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from models.plant import plate_fe  # noqa: E402
-from models.plant.plate_offline import direct_side_stiffness  # noqa: E402
+from models.plant.plate_fe.direct import direct_side_stiffness  # noqa: E402
 from models.statics import internal_coupling  # noqa: E402
 
 

@@ -1,5 +1,5 @@
 """Command line of the foundation: ``python -m models [fig11|draw|all]``; ``python -m models
-plate [options]`` runs the FE plate's pipeline (models.plant.plate_offline)."""
+plate [options]`` runs the FE plate's pipeline (models.plant.plate_fe.cli)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["plate"]:
-        from .plant.plate_offline import main as plate_main
+        from .plant.plate_fe.cli import main as plate_main
 
         return plate_main(argv[1:])
     ap = argparse.ArgumentParser(prog="python -m models", description=__doc__)

@@ -1,5 +1,6 @@
 """The plate design file: schema, refusals, consistency (no ngsolve needed)."""
 
+import dataclasses
 import tomllib
 
 import pytest
@@ -7,7 +8,7 @@ import pytest
 from models.errors import ParameterError
 from models.parameters import load_params
 from models.plant import plate_fe as P
-from models.plant import plate_offline as O
+from models.plant.plate_fe import cli, mesh
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +45,7 @@ def test_round_trip_and_hash(design):
 def test_pads_match_the_prototype(design):
     P.check_against_geometry(design, load_params().geometry)
     with pytest.raises(ParameterError, match="pad_circumradius_mm = 80"):
-        P.check_against_geometry(P.dataclasses.replace(design, pad_circumradius=0.08),
+        P.check_against_geometry(dataclasses.replace(design, pad_circumradius=0.08),
                                  load_params().geometry)
 
 
@@ -99,7 +100,7 @@ def test_refuses_inconsistent_dimensions():
 
 
 def test_cli_override_is_checked(capsys):
-    assert O.main(["--web-thickness-mm", "0.05", "--no-draw"]) == 2
+    assert cli.main(["--web-thickness-mm", "0.05", "--no-draw"]) == 2
     assert "web_thickness_mm = 0.05 is out of range" in capsys.readouterr().err
 
 
@@ -109,7 +110,7 @@ def test_geometry_is_three_fold_symmetric(design):
     rot = np.array([[np.cos(2 * np.pi / 3), -np.sin(2 * np.pi / 3)],
                     [np.sin(2 * np.pi / 3), np.cos(2 * np.pi / 3)]])
     w = P.window_polygons(design)
-    areas = [O._polygon_area(p) for p in w]
+    areas = [mesh._polygon_area(p) for p in w]
     assert max(areas) - min(areas) < 1e-12
     pts, coef = P.gauge_layout(design)
     assert pts.shape == (48, 2, 3) and coef.shape == (3, 48)

@@ -2,13 +2,15 @@
 default design so that they run in about a minute. The full-size numbers are in docs/plate_fe.md
 (bench/plate_convergence.py)."""
 
+import dataclasses
 import importlib.util
 
 import numpy as np
 import pytest
 
 from models.plant import plate_fe as P
-from models.plant import plate_offline as O
+from models.plant.plate_fe.direct import direct_side_stiffness, side_bar_response
+from models.plant.plate_fe.reduce import reduce_plate
 
 HAVE_NGSOLVE = (importlib.util.find_spec("ngsolve") is not None
                 and importlib.util.find_spec("netgen") is not None)
@@ -27,9 +29,9 @@ def design():
 @pytest.fixture(scope="module")
 def coarse(design):
 
-    d = P.dataclasses.replace(design, maxh=COARSE[0] * 1e-3, web_maxh=COARSE[1] * 1e-3,
+    d = dataclasses.replace(design, maxh=COARSE[0] * 1e-3, web_maxh=COARSE[1] * 1e-3,
                               corner_maxh=COARSE[2] * 1e-3)
-    red, full = O.reduce_plate(d, None, keep_full=True, n_eigen=0)
+    red, full = reduce_plate(d, None, keep_full=True, n_eigen=0)
     return d, red, full
 
 
@@ -52,7 +54,7 @@ def test_reduced_body_matches_a_direct_fe_solve(coarse):
     displacement): the side stiffness within 0.5 %."""
 
     d, red, full = coarse
-    direct = O.direct_side_stiffness(d, mesh=full["mesh"])
+    direct = direct_side_stiffness(d, mesh=full["mesh"])
     nnt = P.internal_coupling_matrix(red)
     ks_direct = np.linalg.solve(nnt, direct["internal"])
     ks_red = P.side_stiffness(red)
@@ -64,12 +66,12 @@ def test_reduced_body_matches_a_direct_fe_solve(coarse):
 
 def test_mesh_convergence_of_the_side_stiffness(design):
     """The chosen mesh sizes (plate.toml [mesh]) on the side-bar sub-model (side 12's bar with
-    its meander, plate_offline.side_bar_response): refined once (all sizes halved) its stiffness
+    its meander, plate_fe.direct.side_bar_response): refined once (all sizes halved) its stiffness
     changes by less than 2 %. The whole plate's check (direct solves, 0.5 M -> 1.7 M DOF)
     is bench/plate_convergence.py; its numbers are in docs/plate_fe.md."""
 
-    r0 = O.side_bar_response(design)
-    r1 = O.side_bar_response(design.refined(1))
+    r0 = side_bar_response(design)
+    r1 = side_bar_response(design.refined(1))
     change = r1["stiffness"] / r0["stiffness"] - 1
     gauge = r1["T"]["bridge"] / r0["T"]["bridge"] - 1
     print(f"side bar: {r0['stiffness'] / 1e3:.1f} -> {r1['stiffness'] / 1e3:.1f} N/mm "
@@ -112,7 +114,7 @@ def test_stripped_body_moves_like_the_full_one(coarse):
         assert mbs.SolveDynamic(ss)
         return np.asarray(mbs.systemData.GetODE2Coordinates())
 
-    full_red = P.dataclasses.replace(
+    full_red = dataclasses.replace(
         red, node_positions=pos, node_modes=basis,
         pad_nodes=np.array([[int(np.argmin(np.linalg.norm(pos - red.node_positions[k], axis=1)))
                              for k in row] for row in red.pad_nodes]),

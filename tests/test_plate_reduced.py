@@ -9,7 +9,8 @@ import pytest
 from models.geometry import input_points, rotation
 from models.parameters import load_params
 from models.plant import plate_fe as P
-from models.statics import leg_forces
+from models.plant.plate_fe.body import _static_settings
+from models.statics import GRAVITY, leg_forces
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +74,7 @@ def test_exudyn_static_matches_reduced_stiffness(reduced):
 
 
 def _static(mbs):
-    ss = P._static_settings(1e-12)
+    ss = _static_settings(1e-12)
     assert mbs.SolveStatic(ss)
 
 
@@ -85,9 +86,9 @@ def test_gravity_and_payload_on_the_clamped_hub(reduced):
     mbs.Assemble()
     _static(mbs)
     fz = mbs.GetObjectOutput(h.oClamps[2], exu.OutputVariableType.Force)
-    assert abs(abs(fz) - (reduced.mass + 2.0) * P.GRAVITY) < 1e-6 * (reduced.mass + 2) * 9.81
+    assert abs(abs(fz) - (reduced.mass + 2.0) * GRAVITY) < 1e-6 * (reduced.mass + 2) * 9.81
     # the plate's own weight deforms it as the reduced model says (payload: no modal load)
-    g = np.array([0.0, 0.0, -P.GRAVITY])
+    g = np.array([0.0, 0.0, -GRAVITY])
     q = np.linalg.solve(reduced.stiffness, reduced.ffrf["mPhitTPsi"].T @ g)
     np.testing.assert_allclose(h.modal_coordinates(mbs), q, rtol=1e-8,
                                atol=1e-10 * np.abs(q).max())
@@ -216,7 +217,7 @@ def test_dynamic_smoke_payload_on_sprung_pads(reduced):
     sag = hub0[2] - z_static
     # springs plus plate: more than the springs' own sag; released from the undeformed state
     # the hub rings about the static sag and has decayed to < 30 % of it after 0.4 s
-    assert sag > (reduced.mass + 1.0) * P.GRAVITY / (3 * 1e5)
+    assert sag > (reduced.mass + 1.0) * GRAVITY / (3 * 1e5)
     assert abs(hub[2] - z_static) < 0.3 * sag
     assert np.all(np.isfinite(h.raw_signal(mbs)))
     r = np.asarray(mbs.GetNodeOutput(h.nRef, exu.OutputVariableType.RotationMatrix)).reshape(3, 3)

@@ -8,9 +8,9 @@ Rooms (imports run one way, builder <- readouts <- sensor <- stiffness, stepper)
 * :mod:`.sensor` — the slit sensor's bench calibration and signal chain;
 * :mod:`.stiffness` — the effective internal stiffness K_int, statically;
 * :mod:`.stepper` — ``PlantStepper``, the plant advanced by communication steps;
-* :mod:`.plate_fe` — the FE sensor plate (plant.toml [plate] plate = "fe"): design file,
-  reduced body, Exudyn body, bench calibration; :mod:`.plate_offline` its mesh and reduction
-  (netgen/ngsolve, ``python -m models plate``).
+* :mod:`.plate_fe` — the FE sensor plate (plant.toml [plate] plate = "fe"), a package of its
+  parts: design file, reduced body, static response, Exudyn body and bench calibration,
+  stiffness; offline its mesh and reduction (netgen/ngsolve, ``python -m models plate``).
 """
 
 from .builder import PlantHandles, build_plant, joint_ranges

@@ -150,11 +150,12 @@ def add_plate(mbs, p: Params, pp: PlantParams, pose, payload_mass: float, gravit
     """The plate of ``pp.plate.plate``: the spring plate (pads, slit flexures, hub mount and
     hub) or the FE plate; ``clamp_hub``: the hub clamped (the sensor bench)."""
     if pp.plate.plate == "fe":
-        from .plate_fe import add_fe_plate, plant_body
+        from .plate_fe import add_fe_plate, plant_body, slit_stiffness_damping
 
         h = add_fe_plate(mbs, plant_body(p, pp), np.asarray(pose, dtype=float), payload_mass,
                          gravity, clamp_hub,
-                         payload_gyration_radius=pp.plate.payload_gyration_radius)
+                         payload_gyration_radius=pp.plate.payload_gyration_radius,
+                         stiffness_damping=slit_stiffness_damping(p.sensor))
         h.signal = pp.plate.fe_signal
         return h
     a_world = input_points(p.geometry, pose)

@@ -1,52 +1,25 @@
-"""The FE plate's offline pipeline: netgen OCC mesh, Exudyn FEM Hurty-Craig-Bampton reduction,
-cache by design hash, the direct (unreduced) FE solve and a side-bar sub-model for checks, the
-mesh drawing and the command line ``python -m models plate``.
-
-Needs netgen/ngsolve (``pip install -e ".[fe]"``), imported only inside the functions that
-mesh or solve. What the plant needs of a design (the stripped reduced body, numpy only) is in
-:mod:`models.plant.plate_fe`; the bodies of the default design and of its web-thickness
-variants are committed (models/params/plates/), so the plant and its FMU need no mesher.
-
-    python -m models plate [--web-thickness-mm W] [--refine [n]] [--no-draw] [--commit-body]
-"""
+"""The plate meshed with netgen OCC (named bores pad1..3, hub), and the mesh drawn."""
 
 from __future__ import annotations
 
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import ModelError, ParameterError
-from ..statics import SIDES, side_length_jacobian
-from .plate_fe import (
-    _FFRF_KEYS,
-    BODIES,
-    EIGEN_ITERATIONS,
-    INTERFACES,
-    N_EIGEN_REPORTED,
+from ...errors import ModelError
+from ...statics import SIDES
+from .design import (
     PlateDesign,
-    ReducedPlate,
     _derived,
     _fillet_tangent_lengths,
     _side_frame,
-    body_path,
-    design_to_dict,
     gauge_layout,
-    load_design,
-    load_reduced,
     pad_points,
-    report,
     slits,
-    unit_internal_loads,
     web_geometry,
     window_polygons,
 )
-
-# ---------------------------------------------------------------------------------------
-# meshing (netgen OCC)
-# ---------------------------------------------------------------------------------------
+from .reduced import INTERFACES
 
 
 def _prism(wp_face, t: float):
@@ -349,235 +322,6 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def reduce_plate(d: PlateDesign, cache_dir: str | Path | None = None, refine: int = 0,
-                 keep_full: bool = False, n_eigen: int = N_EIGEN_REPORTED,
-                 verbose: bool = False):
-    """Mesh, reduce (HCB: hub + 3 pad interfaces, 18 static modes) and store the plate.
-
-    Cached in ``cache_dir`` as ``plate_<hash>.npz`` (hash of design, refine, pipeline);
-    a cached file is loaded instead of recomputed. ``refine`` halves both mesh sizes that
-    many times. With ``keep_full`` (no caching then) returns ``(reduced, full)`` where
-    ``full`` holds the mesh, the FEMinterface, fes and the full static basis for checks.
-    ``n_eigen`` fixed-interface eigenmodes are computed for their frequencies (0: none, for
-    design scans); they are not part of the stored basis.
-    """
-    dm = d.refined(refine) if refine else d
-    h = d.hash(refine)
-    cache = Path(cache_dir) / f"plate_{h}.npz" if cache_dir is not None else None
-    if not keep_full and n_eigen == N_EIGEN_REPORTED:
-        for path in ([body_path(d)] if not refine else []) + ([cache] if cache else []):
-            if path.exists():
-                return load_reduced(path)
-
-    require_mesher()
-    import ngsolve as ngs
-    from exudyn.FEM import ObjectFFRFreducedOrderInterface
-
-    timings = {}
-    t0 = time.perf_counter()
-    mesh = mesh_plate(dm)
-    timings["mesh_s"] = time.perf_counter() - t0
-    n_tets, n_vertices = mesh.ne, mesh.nv
-    t1 = time.perf_counter()
-    fem, bfM, bfK, fes, sets, area_w = _fem_from_mesh(dm, mesh)
-    timings["assemble_s"] = time.perf_counter() - t1
-    t1 = time.perf_counter()
-    with ngs.TaskManager():
-        fem.ComputeHurtyCraigBamptonModesNGsolve(
-            bfM, bfK, [sets[n].tolist() for n in INTERFACES], nEigenModes=int(n_eigen),
-            maxEigensolveIterations=EIGEN_ITERATIONS, verbose=verbose)
-    timings["hcb_s"] = time.perf_counter() - t1
-    freqs = np.sqrt(np.abs(np.asarray(fem.eigenValues))) / (2 * np.pi)
-    n_static = 6 * (len(INTERFACES) - 1)
-    basis = np.ascontiguousarray(fem.modeBasis["matrix"][:, :n_static])
-    fem.modeBasis = {"matrix": basis, "type": "HCBmodes"}
-    # pad hardware: lumped on the bore nodes by surface-area weights
-    if d.pad_insert_mass > 0:
-        import scipy.sparse as sp
-
-        add = np.zeros(basis.shape[0])
-        for n in INTERFACES[1:]:
-            for node, w in zip(sets[n], area_w[n], strict=True):
-                add[3 * node:3 * node + 3] += d.pad_insert_mass * w
-        fem.massMatrix = (fem.massMatrix + sp.diags(add)).tocsr()
-    t1 = time.perf_counter()
-    cms = ObjectFFRFreducedOrderInterface(fem)
-    timings["ffrf_terms_s"] = time.perf_counter() - t1
-
-    pos = fem.GetNodePositionsAsArray()
-    a = pad_points(dm)
-    pad_nodes, pad_w = [], []
-    for i in range(3):
-        nn, w = _four_node_marker(pos, sets[f"pad{i + 1}"], a[i], dm.pad_bore_diameter / 2,
-                                  dm.thickness / 2)
-        pad_nodes.append(nn)
-        pad_w.append(w)
-    hub_nodes, _ = _four_node_marker(pos, sets["hub"], np.zeros(3), dm.hub_bore_diameter / 2,
-                                     dm.thickness / 2)
-    kept = np.concatenate([*pad_nodes, hub_nodes])
-    local = {int(n): i for i, n in enumerate(kept)}
-    node_modes = basis.reshape(-1, 3, n_static)[kept].reshape(-1, n_static)
-
-    gpts, gcoef = gauge_layout(dm)
-    gdisp = _modes_at_points(fes, mesh, basis, gpts.reshape(-1, 3)).reshape(
-        len(gpts), 2, 3, n_static)
-    gdir = gpts[:, 1] - gpts[:, 0]
-    glen = np.linalg.norm(gdir, axis=1)
-    strain = np.einsum("gc,gcm->gm", gdir / glen[:, None] ** 2, gdisp[:, 1] - gdisp[:, 0])
-    gauge_matrix = gcoef @ strain
-
-    red = ReducedPlate(
-        design_hash=h, design=design_to_dict(d), refine=int(refine),
-        stiffness=np.asarray(cms.stiffnessMatrixReduced), mass_modal=np.asarray(
-            cms.massMatrixReduced), mass=float(cms.totalMass),
-        inertia=np.asarray(cms.inertiaLocal), center_of_mass=np.asarray(cms.chiU),
-        ffrf={k: np.asarray(getattr(cms, k)) for k in _FFRF_KEYS},
-        node_positions=pos[kept].copy(), node_modes=node_modes,
-        pad_nodes=np.array([[local[int(n)] for n in nn] for nn in pad_nodes]),
-        pad_weights=np.array(pad_w), hub_nodes=np.array([local[int(n)] for n in hub_nodes]),
-        pad_points=a, gauge_matrix=gauge_matrix, extension_matrix=np.zeros((3, n_static)),
-        eigenfrequencies_hz=freqs,
-        info={"n_tets": int(n_tets), "n_vertices": int(n_vertices),
-              "n_nodes": int(len(pos)), "n_dof": int(3 * len(pos)),
-              "maxh_mm": dm.maxh * 1e3, "web_maxh_mm": dm.web_maxh * 1e3,
-              "element_order": dm.element_order,
-              "interface_nodes": {n: int(len(sets[n])) for n in INTERFACES},
-              "timings_s": timings, "peak_rss_mb": _peak_rss_mb()})
-    red.extension_matrix = side_length_jacobian(a) @ red.pad_modes()
-    timings["total_s"] = time.perf_counter() - t0
-    if cache is not None and not keep_full and n_eigen == N_EIGEN_REPORTED:
-        red.save(cache)
-    if keep_full:
-        return red, {"mesh": mesh, "fem": fem, "fes": fes, "basis": basis, "sets": sets,
-                     "area_weights": area_w, "bfK": bfK, "bfM": bfM, "design": dm}
-    return red
-
-
-# ---------------------------------------------------------------------------------------
-# direct FE solve (ngsolve), for checks: no reduction, no rigid interfaces at the pads
-# ---------------------------------------------------------------------------------------
-
-
-def direct_side_stiffness(d: PlateDesign, mesh=None, iterative: bool = False) -> dict:
-    """Internal stiffness from a direct static FE solve of the plate (ngsolve, VectorH1 of
-    the design's element order, curved geometry): hub bore clamped (Dirichlet), each pad
-    force a uniform traction on its bore surface, each pad's displacement the surface mean
-    over its bore (an RBE3-like pin instead of the reduced body's rigid RBE2 bore).
-    ``iterative``: CG with a BDDC preconditioner instead of a sparse Cholesky (less memory,
-    for refined meshes). Returns {'internal': K_int (3, 3) [N/m], 'pad_disp': (9, 3),
-    'ndof', 'time_s'}."""
-    import ngsolve as ngs
-
-    t0 = time.perf_counter()
-    mesh = mesh_plate(d) if mesh is None else mesh
-    if d.element_order > 1:
-        mesh.Curve(d.element_order)
-    # iterative: BDDC with the vertices only in the wire basket (with the edges, as by
-    # default for order 2, its coarse problem is nearly the whole system: 2 iterations, but
-    # the memory of a direct solve, > 13 GB on the refined mesh)
-    flags = {"wb_withedges": False} if iterative else {}
-    fes = ngs.VectorH1(mesh, order=d.element_order, dirichlet="hub", **flags)
-    u, v = fes.TnT()
-    e_mod, nu = d.youngs_modulus, d.poissons_ratio
-    mu, lam = e_mod / 2 / (1 + nu), e_mod * nu / ((1 + nu) * (1 - 2 * nu))
-
-    def sigma(eps):
-        return 2 * mu * eps + lam * ngs.Trace(eps) * ngs.Id(3)
-
-    a = ngs.BilinearForm(fes, symmetric=True, condense=False)
-    a += ngs.InnerProduct(sigma(ngs.Sym(ngs.Grad(u))), ngs.Sym(ngs.Grad(v))) * ngs.dx
-    pre = ngs.Preconditioner(a, "bddc") if iterative else None
-    with ngs.TaskManager():
-        a.Assemble()
-    areas = [ngs.Integrate(ngs.CF(1.0) * ngs.ds(f"pad{i + 1}"), mesh) for i in range(3)]
-    red_like = ReducedPlate.__new__(ReducedPlate)
-    red_like.pad_points = pad_points(d)
-    loads = unit_internal_loads(red_like)
-    gfu = ngs.GridFunction(fes)
-    inv = None if iterative else a.mat.Inverse(fes.FreeDofs(), inverse="sparsecholesky")
-    disp = np.zeros((9, loads.shape[1]))
-    for k in range(loads.shape[1]):
-        f = ngs.LinearForm(fes)
-        for i in range(3):
-            t = ngs.CF(tuple(float(x) for x in loads[3 * i:3 * i + 3, k] / areas[i]))
-            f += t * v * ngs.ds(f"pad{i + 1}")
-        with ngs.TaskManager():
-            f.Assemble()
-            if iterative:
-                from ngsolve.krylovspace import CGSolver
-
-                solver = CGSolver(a.mat, pre.mat, tol=1e-10, maxiter=2000)
-                gfu.vec.data = solver * f.vec
-            else:
-                gfu.vec.data = inv * f.vec
-        for i in range(3):
-            disp[3 * i:3 * i + 3, k] = [
-                ngs.Integrate(gfu[c] * ngs.ds(f"pad{i + 1}"), mesh) / areas[i]
-                for c in range(3)]
-    ext = side_length_jacobian(red_like.pad_points) @ disp
-    return {"internal": -np.linalg.inv(ext), "pad_disp": disp, "ndof": fes.ndof,
-            "n_tets": mesh.ne, "time_s": time.perf_counter() - t0}
-
-
-def side_bar_response(d: PlateDesign, half_length: float = 25e-3) -> dict:
-    """Sub-model for checks: side 12's bar (2 x ``half_length`` long) with its meander,
-    clamped at one end face, rigid (RBE2) loads at the other; the mesh sizes of the design.
-    Returns the bar's axial stiffness [N/m] and the gauge bridge and pad-line extension per
-    unit side tension T [N], shear V [N], in-plane moment M [N m] and vertical force Fz [N]
-    at the loaded end; 'n_tets'. The bridge should read T only."""
-    import ngsolve as ngs
-    from netgen.meshing import MeshingParameters
-    from netgen.occ import OCCGeometry
-
-    g = _derived(d)
-    m, e, n = _side_frame(d, 0)
-    t = d.thickness
-    corners = [m + u * e + (v - m @ n) * n for u, v in
-               ((-half_length, g["d_in"]), (half_length, g["d_in"]),
-                (half_length, g["d_out"]), (-half_length, g["d_out"]))]
-    solid = _prism(_polygon_face(corners, -t / 2), t / 2)
-    for sl in slits(d):
-        if sl["group"] == "side0":
-            solid = solid - _prism(_slot_face(sl, -t), t)
-    for f in solid.faces:
-        c = np.array([f.center.x, f.center.y])
-        if abs((c - m) @ e + half_length) < 1e-6:
-            f.name = "left"
-        if abs((c - m) @ e - half_length) < 1e-6:
-            f.name = "right"
-        if abs(f.center.z) < t / 2 - 1e-6 and abs((c - m) @ e) < g["flex_half_span"] + 1e-3:
-            f.maxh = d.web_maxh
-    mp = MeshingParameters(maxh=d.maxh, grading=0.3)
-    _restrict(mp, d, groups=("side0",))
-    mesh = ngs.Mesh(OCCGeometry(solid).GenerateMesh(mp=mp))
-    fem, bfM, bfK, fes, sets, _ = _fem_from_mesh_any(d, mesh, ("left", "right"))
-    with ngs.TaskManager():
-        fem.ComputeHurtyCraigBamptonModesNGsolve(bfM, bfK, [sets["left"].tolist(),
-                                                             sets["right"].tolist()], 0)
-    basis = fem.modeBasis["matrix"]  # right end: [ux uy uz rx ry rz] about its node mean
-    compliance = np.linalg.inv(basis.T @ fem.GetStiffnessMatrix() @ basis)
-    gpts, gcoef = gauge_layout(d)
-    sel = np.abs(gcoef[0]) > 0
-    disp = _modes_at_points(fes, mesh, basis, gpts[sel].reshape(-1, 3)).reshape(-1, 2, 3, 6)
-    gdir = gpts[sel, 1] - gpts[sel, 0]
-    strain = np.einsum("gc,gcm->gm", gdir / np.linalg.norm(gdir, axis=1)[:, None] ** 2,
-                       disp[:, 1] - disp[:, 0])
-    bridge = gcoef[0, sel] @ strain
-    vm = 0.5 * (g["d_in"] + g["d_out"])
-    pa = m + (-g["flex_half_span"] - 3e-3) * e + (vm - m @ n) * n
-    pb = m + (g["flex_half_span"] + 3e-3) * e + (vm - m @ n) * n
-    dd = _modes_at_points(fes, mesh, basis, np.array([[*pa, 0.0], [*pb, 0.0]]))
-    ext = e @ (dd[1, :2] - dd[0, :2])
-    e3, n3 = np.array([*e, 0.0]), np.array([*n, 0.0])
-    loads = {"T": np.r_[e3, 0, 0, 0], "V": np.r_[n3, 0, 0, 0], "M": np.r_[0, 0, 0, 0, 0, 1.0],
-             "Fz": np.r_[0, 0, 1.0, 0, 0, 0]}
-    out = {"n_tets": mesh.ne}
-    for k, ld in loads.items():
-        q = compliance @ ld
-        out[k] = {"bridge": float(bridge @ q), "extension": float(ext @ q)}
-    out["stiffness"] = 1.0 / out["T"]["extension"]
-    return out
-
 
 
 def draw_mesh(d: PlateDesign, path: str | Path, mesh=None, zoom_side: int = 0) -> Path:
@@ -648,62 +392,3 @@ def draw_mesh(d: PlateDesign, path: str | Path, mesh=None, zoom_side: int = 0) -
     plt.close(fig)
     return path
 
-
-_CLI_KEYS = {  # CLI option -> design file key
-    "--web-thickness-mm": "web_thickness_mm", "--web-length-mm": "web_length_mm",
-    "--slit-width-mm": "slit_width_mm", "--spoke-width-mm": "spoke_width_mm",
-    "--tbar-thickness-mm": "tbar_thickness_mm", "--thickness-mm": "thickness_mm",
-}
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``plate [--web-thickness-mm W] [--web-length-mm L] [--slit-width-mm S] ... [--refine]``:
-    reduce the plate design (cached), print its side stiffness, cross-talk, Fig 10 readings
-    and lowest modes, and draw the mesh."""
-    import argparse
-    import importlib.util
-
-    from ..errors import ModelError
-
-    ap = argparse.ArgumentParser(prog="python -m models plate", description=main.__doc__)
-    ap.add_argument("--design", type=Path, default=None, help="plate design file (TOML)")
-    for opt, key in _CLI_KEYS.items():
-        ap.add_argument(opt, type=float, default=None, help=f"override [{key}]")
-    ap.add_argument("--refine", type=int, nargs="?", const=1, default=0,
-                    help="halve both mesh sizes (n times)")
-    ap.add_argument("--cache", type=Path, default=Path("results") / "plate" / "cache",
-                    help="reduced-body cache (plate_<hash>.npz)")
-    ap.add_argument("--out", type=Path, default=Path("results") / "plate",
-                    help="output folder (the mesh drawing)")
-    ap.add_argument("--no-draw", action="store_true", help="skip the mesh drawing")
-    ap.add_argument("--commit-body", action="store_true",
-                    help=f"also store the reduced body with the committed ones "
-                         f"(models/params/{BODIES.name}/), for the plant and its FMU")
-    args = ap.parse_args(argv)
-    try:
-        over = {key: getattr(args, opt[2:].replace("-", "_")) for opt, key in _CLI_KEYS.items()
-                if getattr(args, opt[2:].replace("-", "_")) is not None}
-        d = load_design(args.design, **over)
-        red = reduce_plate(d, args.cache, refine=args.refine)
-        print(report(red))
-        if args.commit_body:
-            if args.refine:
-                raise ParameterError("--commit-body stores the design's own mesh only (no "
-                                     "--refine)")
-            path = red.save(body_path(d))
-            print(f"wrote {path} ({path.stat().st_size} bytes)")
-        if not args.no_draw:
-            if importlib.util.find_spec("netgen") is None:
-                raise ParameterError("drawing the mesh needs netgen (pip install -e "
-                                     "\".[fe]\"); use --no-draw")
-            png = draw_mesh(d.refined(args.refine) if args.refine else d,
-                            args.out / f"plate_mesh_{red.design_hash}.png")
-            print(f"wrote {png}")
-    except ModelError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

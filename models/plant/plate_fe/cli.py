@@ -1,0 +1,72 @@
+"""The command line of the FE plate's pipeline: ``python -m models plate``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ...errors import ParameterError
+from .design import BODIES, load_design
+from .mesh import draw_mesh
+from .reduce import reduce_plate
+from .reduced import body_path
+from .stiffness import report
+
+_CLI_KEYS = {  # CLI option -> design file key
+    "--web-thickness-mm": "web_thickness_mm", "--web-length-mm": "web_length_mm",
+    "--slit-width-mm": "slit_width_mm", "--spoke-width-mm": "spoke_width_mm",
+    "--tbar-thickness-mm": "tbar_thickness_mm", "--thickness-mm": "thickness_mm",
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``plate [--web-thickness-mm W] [--web-length-mm L] [--slit-width-mm S] ... [--refine]``:
+    reduce the plate design (cached), print its side stiffness, cross-talk, Fig 10 readings
+    and lowest modes, and draw the mesh."""
+    import argparse
+    import importlib.util
+
+    from ...errors import ModelError
+
+    ap = argparse.ArgumentParser(prog="python -m models plate", description=main.__doc__)
+    ap.add_argument("--design", type=Path, default=None, help="plate design file (TOML)")
+    for opt, key in _CLI_KEYS.items():
+        ap.add_argument(opt, type=float, default=None, help=f"override [{key}]")
+    ap.add_argument("--refine", type=int, nargs="?", const=1, default=0,
+                    help="halve both mesh sizes (n times)")
+    ap.add_argument("--cache", type=Path, default=Path("results") / "plate" / "cache",
+                    help="reduced-body cache (plate_<hash>.npz)")
+    ap.add_argument("--out", type=Path, default=Path("results") / "plate",
+                    help="output folder (the mesh drawing)")
+    ap.add_argument("--no-draw", action="store_true", help="skip the mesh drawing")
+    ap.add_argument("--commit-body", action="store_true",
+                    help=f"also store the reduced body with the committed ones "
+                         f"(models/params/{BODIES.name}/), for the plant and its FMU")
+    args = ap.parse_args(argv)
+    try:
+        over = {key: getattr(args, opt[2:].replace("-", "_")) for opt, key in _CLI_KEYS.items()
+                if getattr(args, opt[2:].replace("-", "_")) is not None}
+        d = load_design(args.design, **over)
+        red = reduce_plate(d, args.cache, refine=args.refine)
+        print(report(red))
+        if args.commit_body:
+            if args.refine:
+                raise ParameterError("--commit-body stores the design's own mesh only (no "
+                                     "--refine)")
+            path = red.save(body_path(d))
+            print(f"wrote {path} ({path.stat().st_size} bytes)")
+        if not args.no_draw:
+            if importlib.util.find_spec("netgen") is None:
+                raise ParameterError("drawing the mesh needs netgen (pip install -e "
+                                     "\".[fe]\"); use --no-draw")
+            png = draw_mesh(d.refined(args.refine) if args.refine else d,
+                            args.out / f"plate_mesh_{red.design_hash}.png")
+            print(f"wrote {png}")
+    except ModelError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
