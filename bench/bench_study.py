@@ -29,7 +29,7 @@ def main():
     if args.points:
         ks = [float(k) for k in np.linspace(4.0, 20.0, args.points)]
         st = study_from_dict({"name": "bench", "runner": "cosim", "fixed": {"scenario": "fig12"},
-                              "grid": {"k_internal_n_per_mm": ks}})
+                              "grid": {"k_i_n_per_mm": ks}})
     else:
         st = load_study(args.study)
     n = len(st.points)
@@ -39,7 +39,7 @@ def main():
                 tempfile.TemporaryDirectory() as warm, tempfile.TemporaryDirectory() as out:
             warmup = study_from_dict({"name": "warm", "runner": "cosim",
                                       "fixed": {"scenario": "fig12"},
-                                      "grid": {"k_internal_n_per_mm":
+                                      "grid": {"k_i_n_per_mm":
                                                [15.0 + i for i in range(2 * workers)]}})
             run_study(warmup, warm, scheduler=c.scheduler_address, progress=False)
             t0 = time.perf_counter()

@@ -2,8 +2,8 @@
  *
  * The value-reference enum, the status enum and the start values come from the generated
  * variables.h (fmus/controller/variables.py is the one table; `python -m fmus build`
- * writes the header next to the sources of the FMU). SI units throughout, except the
- * internal stiffnesses k_n_per_mm[] that the paper gives in N/mm. */
+ * writes the header next to the sources of the FMU). SI units throughout, except
+ * the gains k_i_n_per_mm[] that the paper gives in N/mm (its "internal stiffness"). */
 #ifndef CONFIG_H
 #define CONFIG_H
 
@@ -23,7 +23,7 @@ typedef struct {
     double motor_half_spacing, proximal_length, distal_length;
     double motor1_min, motor1_max, motor2_min, motor2_max, swing_min, swing_max;
     /* tunable parameters */
-    double k_n_per_mm[N_LEGS];  /* [N/mm] at the edge; model.c converts to N/m */
+    double k_i_n_per_mm[N_LEGS];  /* [N/mm] at the edge; model.c converts with N_PER_MM */
     int feedback, redundant, integral;
     double integral_time;       /* [s] */
     double max_correction;      /* [m] */

@@ -65,9 +65,9 @@ void model_defaults(ModelData *m) {
     m->motor2_max = START_motor2_max;
     m->swing_min = START_swing_min;
     m->swing_max = START_swing_max;
-    m->k_n_per_mm[0] = START_k_i1_n_per_mm;
-    m->k_n_per_mm[1] = START_k_i2_n_per_mm;
-    m->k_n_per_mm[2] = START_k_i3_n_per_mm;
+    m->k_i_n_per_mm[0] = START_k_i1_n_per_mm;
+    m->k_i_n_per_mm[1] = START_k_i2_n_per_mm;
+    m->k_i_n_per_mm[2] = START_k_i3_n_per_mm;
     m->feedback = START_feedback;
     m->redundant = START_redundant;
     m->integral = START_integral;
@@ -244,7 +244,7 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
     if (m->feedback) {
         double peak = 0.0;
         for (i = 0; i < N_LEGS; i++) {
-            u[i] = m->f[i] / (m->k_n_per_mm[i] * 1e3);
+            u[i] = m->f[i] / (m->k_i_n_per_mm[i] * N_PER_MM);
             if (m->integral) zc[i] = m->z[i] + m->sample_period * u[i] / m->integral_time;
             d[i] = u[i] + zc[i];
             peak = fmax(peak, fabs(d[i]));
@@ -334,7 +334,7 @@ MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Log
         *value = m->q[vr - vr_theta_11_target]; return M_OK;
     case vr_dP_i1: case vr_dP_i2: case vr_dP_i3: *value = m->dpi[vr - vr_dP_i1]; return M_OK;
     case vr_k_i1_n_per_mm: case vr_k_i2_n_per_mm: case vr_k_i3_n_per_mm:
-        *value = m->k_n_per_mm[vr - vr_k_i1_n_per_mm]; return M_OK;
+        *value = m->k_i_n_per_mm[vr - vr_k_i1_n_per_mm]; return M_OK;
     case vr_integral_time: *value = m->integral_time; return M_OK;
     case vr_max_correction: *value = m->max_correction; return M_OK;
     case vr_sample_period: *value = m->sample_period; return M_OK;
@@ -407,9 +407,9 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
         m->pose[vr - vr_x_target] = value; return M_OK;  /* checked at the sample */
     case vr_f_i1: case vr_f_i2: case vr_f_i3: m->f[vr - vr_f_i1] = value; return M_OK;
     case vr_k_i1_n_per_mm: case vr_k_i2_n_per_mm: case vr_k_i3_n_per_mm: {
-        double *k = &m->k_n_per_mm[vr - vr_k_i1_n_per_mm];
-        if (!(value > 0.0 && isfinite(value)))
-            return refuse(vr, value, "it must be positive and finite [N/mm]", *k, log);
+        double *k = &m->k_i_n_per_mm[vr - vr_k_i1_n_per_mm];
+        if (!(value > K_I_LO_N_PER_MM && value <= K_I_HI_N_PER_MM))  /* NaN fails too */
+            return refuse(vr, value, "it must be in " K_I_RANGE " [N/mm]", *k, log);
         *k = value; return M_OK;
     }
     case vr_integral_time:

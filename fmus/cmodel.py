@@ -28,6 +28,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from models.parameters import DEFAULT_PARAMS, Params, load_params
+from models.schema import N_PER_MM
 
 from .buildtools import (
     CFLAGS,
@@ -76,7 +77,7 @@ UNITS = {
     "N": ({"kg": 1, "m": 1, "s": -2}, 1.0, []),
     "N.m": ({"kg": 1, "m": 2, "s": -2}, 1.0, []),
     "s": ({"s": 1}, 1.0, [("ms", 1000.0)]),
-    "N/mm": ({"kg": 1, "s": -2}, 1000.0, []),
+    "N/mm": ({"kg": 1, "s": -2}, N_PER_MM, []),
 }
 
 

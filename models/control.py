@@ -31,9 +31,9 @@ from .parameters import Params
 from .statics import internal_displacement, internal_rows
 
 
-def bounded_internal_displacement(f_internal, k_internal, max_correction=np.inf) -> np.ndarray:
+def bounded_internal_displacement(f_internal, k_i, max_correction=np.inf) -> np.ndarray:
     """dP_i = K_i^-1 f_i [m], scaled down uniformly so that max |dP_i| <= max_correction."""
-    dpi = internal_displacement(f_internal, k_internal)
+    dpi = internal_displacement(f_internal, k_i)
     peak = float(np.max(np.abs(dpi)))
     if peak > max_correction:
         dpi = dpi * (max_correction / peak)
@@ -46,9 +46,9 @@ def corrected_points(p: Params, pose_target, dp_internal) -> np.ndarray:
     return pt - (internal_rows(pt).T @ np.asarray(dp_internal, dtype=float)).reshape(3, 3)
 
 
-def joint_targets(p: Params, pose_target, f_internal, k_internal, feedback: bool = True,
+def joint_targets(p: Params, pose_target, f_internal, k_i, feedback: bool = True,
                   max_correction: float = np.inf, check_limits: bool = True) -> np.ndarray:
     """Nine joint targets q_t (9,) [rad] of one sample of the correction law."""
-    dpi = (bounded_internal_displacement(f_internal, k_internal, max_correction)
+    dpi = (bounded_internal_displacement(f_internal, k_i, max_correction)
            if feedback else np.zeros(3))
     return joints_from_points(p, corrected_points(p, pose_target, dpi), check_limits)

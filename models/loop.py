@@ -112,15 +112,15 @@ def _plant(k_e, period, servo: dict, sensor_tau: float):
     return m[:n, :n], m[:n, n:n + 3], m[:n, n + 3:], cm, dm
 
 
-def closed_loop(k_e: np.ndarray, k_internal, period: float, tau: float | None = None,
+def closed_loop(k_e: np.ndarray, k_i, period: float, tau: float | None = None,
                 omega: float | None = None, zeta: float | None = None,
                 sensor_tau: float = 0.0, integral_gain: float = 0.0, delay: int = 0) -> Loop:
-    """The sampled loop of the module doc; ``k_internal`` [N/m], scalar or (3,);
+    """The sampled loop of the module doc; ``k_i`` [N/m], scalar or (3,);
     ``sensor_tau`` [s] a first-order low-pass between the true and the measured force."""
     k_e = np.asarray(k_e, dtype=float)
-    kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_internal, dtype=float), (3,)))
+    kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_i, dtype=float), (3,)))
     if not np.all(np.isfinite(kinv)) or np.any(np.diag(kinv) <= 0):
-        raise ValueError(f"internal stiffness must be positive [N/m], got {k_internal}")
+        raise ValueError(f"gain k_i must be positive [N/m], got {k_i}")
     if delay not in (0, 1):
         raise ValueError(f"delay must be 0 or 1 samples, got {delay}")
     if sensor_tau < 0:
@@ -154,9 +154,9 @@ def closed_loop(k_e: np.ndarray, k_internal, period: float, tau: float | None = 
     return Loop(phi, gam, f_out, dm)
 
 
-def proportional_residual(k_e: np.ndarray, k_internal) -> np.ndarray:
+def proportional_residual(k_e: np.ndarray, k_i) -> np.ndarray:
     """(I + K_e K^-1)^-1 (3, 3): standing force left by the proportional law (stable loop)."""
-    kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_internal, dtype=float), (3,)))
+    kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_i, dtype=float), (3,)))
     return np.linalg.inv(np.eye(3) + np.asarray(k_e, dtype=float) @ kinv)
 
 
@@ -218,9 +218,9 @@ def response_classes(t: np.ndarray, f: np.ndarray, t_on: float,
     return out
 
 
-def classify_loop(k_e, k_internal, period, n: int = 200, **servo) -> str:
+def classify_loop(k_e, k_i, period, n: int = 200, **servo) -> str:
     """Worst class over the three channels of the loop's response to a step of f_0."""
-    loop = closed_loop(k_e, k_internal, period, **servo)
+    loop = closed_loop(k_e, k_i, period, **servo)
     if loop.spectral_radius >= 1.0:
         return "unstable"
     settled = (lambda f: f[-1]) if loop.spectral_radius < 0.999 else (lambda f: None)

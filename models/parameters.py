@@ -9,7 +9,7 @@ allowed.
 >>> p = load_params()
 >>> round(p.geometry.distal_length, 3)
 0.15
->>> round(p.controller.k_internal, 1)   # 15 N/mm in N/m
+>>> round(p.controller.k_i, 1)   # 15 N/mm in N/m
 15000.0
 """
 
@@ -99,7 +99,7 @@ class Sensor:
 class Controller:
     """The internal-force correction law."""
 
-    k_internal: float  # [N/m], equal on the three channels
+    k_i: float  # [N/m], equal on the three channels
     sample_period: float  # [s]
     max_correction: float  # [m], bound on max |dP_i| per sample
     integral_time: float  # [s], T_I of our integral extension (off unless asked for)
@@ -182,7 +182,7 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("slit_damping_ns_per_mm", "slit_damping", schema.N_PER_MM, 0.0, 1e4),
     ]),
     "controller": (Controller, [
-        _n("k_internal_n_per_mm", "k_internal", schema.N_PER_MM, 0.0, 1e6, lo_open=True),
+        _n("k_i_n_per_mm", "k_i", schema.N_PER_MM, 0.0, 1e6, lo_open=True),
         _n("sample_period_ms", "sample_period", _MS, 0.0, 1000.0, lo_open=True),
         _n("max_correction_mm", "max_correction", _MM, 0.0, 100.0, lo_open=True),
         _n("integral_time_s", "integral_time", 1.0, 0.0, 1e3, lo_open=True),
@@ -192,6 +192,20 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("payload_max_kg", "max_mass", 1.0, 0.0, 100.0, lo_open=True),
     ]),
 }
+
+
+def field(section: str, key: str) -> schema.Field:
+    """The field of ``[section] key`` of the parameter file: its unit (the factor to SI) and
+    range, the one home of both (:func:`models.schema.in_file_unit` for a schema that keeps
+    the file's unit)."""
+    return schema.find_field({s: f for s, (_, f) in _SCHEMA.items()}, section, key,
+                             DEFAULT_PARAMS.name)
+
+
+def file_value(p: Params, section: str, key: str) -> float:
+    """The value of ``[section] key`` of ``p`` in the file's unit (``k_i_n_per_mm``: 15.0)."""
+    fld = field(section, key)
+    return getattr(getattr(p, section), fld.attr) / fld.factor
 
 
 def _refuse(where: str, msg: str) -> ParameterError:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +61,29 @@ class Field:
         lo = "-inf" if self.lo is None else f"{self.lo:g}"
         hi = "inf" if self.hi is None else f"{self.hi:g}"
         return f"{'(' if self.lo_open else '['}{lo}, {hi}]"
+
+
+def find_field(sections: Mapping[str, Sequence[Field]], section: str, key: str,
+               where: str) -> Field:
+    """The field of ``[section] key`` in a file's schema (``where`` names the file)."""
+    for fld in sections.get(section, ()):
+        if fld.key == key:
+            return fld
+    raise KeyError(f"{where} has no [{section}] {key}")
+
+
+def in_file_unit(fld: Field, si_value: Any = REQUIRED) -> Field:
+    """``fld`` for another schema that keeps the value in the file's unit (a scenario's
+    ``k_i_n_per_mm``): the same key, kind and range, no conversion, filled into an attribute
+    named as the key; ``si_value`` (a parameter set's value) becomes its default in the file
+    unit. Scenario, study and FMU schemas take a parameter's unit and range from its file so.
+
+    >>> f = in_file_unit(number("k_i_n_per_mm", "k_i", 0.0, 1e6, N_PER_MM, True), 15e3)
+    >>> f.key, f.attr, f.factor, f.default, f.range_text()
+    ('k_i_n_per_mm', 'k_i_n_per_mm', 1.0, 15.0, '(0, 1e+06]')
+    """
+    default = si_value if si_value is REQUIRED else si_value / fld.factor
+    return replace(fld, attr=fld.key, factor=1.0, default=default)
 
 
 def number(key: str, attr: str | None = None, lo: float | None = None, hi: float | None = None,

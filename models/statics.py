@@ -107,20 +107,21 @@ def side_length_jacobian(points: np.ndarray) -> np.ndarray:
     return -internal_rows(points)
 
 
-def internal_displacement(f_internal, k_internal) -> np.ndarray:
-    """dP_i = K_i^-1 f_i (eq 23) [m] from internal forces [N] and stiffnesses k [N/m] (3,)."""
+def internal_displacement(f_internal, k_i) -> np.ndarray:
+    """dP_i = K_i^-1 f_i (eq 23) [m] from internal forces [N] and the law's gains k_i [N/m]
+    (scalar or (3,))."""
     f = np.asarray(f_internal, dtype=float)
-    k = np.broadcast_to(np.asarray(k_internal, dtype=float), (3,))
-    if not np.all(k > 0) or not np.all(np.isfinite(k)):
-        raise ValueError(f"internal stiffness k must be positive and finite [N/m], got {k}")
-    return f / k
+    gains = np.broadcast_to(np.asarray(k_i, dtype=float), (3,))
+    if not np.all(gains > 0) or not np.all(np.isfinite(gains)):
+        raise ValueError(f"gain k_i must be positive and finite [N/m], got {gains}")
+    return f / gains
 
 
-def corrected_targets(points_target: np.ndarray, f_internal, k_internal) -> np.ndarray:
+def corrected_targets(points_target: np.ndarray, f_internal, k_i) -> np.ndarray:
     """p*_t (3, 3) [m] = p_t - G_i K_i^-1 f_i (eq 22-25), the corrected input-point targets.
 
     G_i is evaluated on the target triangle, as the controller knows nothing better.
     """
     pt = np.asarray(points_target, dtype=float)
-    dp = internal_rows(pt).T @ internal_displacement(f_internal, k_internal)
+    dp = internal_rows(pt).T @ internal_displacement(f_internal, k_i)
     return pt - dp.reshape(3, 3)

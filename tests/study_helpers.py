@@ -5,9 +5,9 @@ from cosim.study.runners import run_loop_point
 
 def fail_on_negative_gain(params: dict):
     """The loop model, refusing a negative gain only when it runs (a failure at run time)."""
-    if params["k_internal_n_per_mm"] <= 0:
-        raise ValueError("internal stiffness must be positive [N/mm], got "
-                         f"{params['k_internal_n_per_mm']}")
+    if params["k_i_n_per_mm"] <= 0:
+        raise ValueError("gain k_i must be positive [N/mm], got "
+                         f"{params['k_i_n_per_mm']}")
     return run_loop_point(params)
 
 

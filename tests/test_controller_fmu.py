@@ -39,7 +39,7 @@ def fmus():
 
 
 def ref(pose, f, **kw):
-    return joint_targets(P, pose, f, P.controller.k_internal, **kw)
+    return joint_targets(P, pose, f, P.controller.k_i, **kw)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -157,7 +157,7 @@ def test_sample_and_hold_with_5_ms_steps(fmus, version, start):
 def test_long_step_applies_every_crossed_instant(fmus, version):
     """With the integral term each crossed sample instant integrates once."""
     f = np.array([2.0, 0.0, 0.0])
-    u = f[0] / P.controller.k_internal
+    u = f[0] / P.controller.k_i
     t_i = 0.1
     with FMUSlave(fmus[version]) as c:
         assert c.initialize(integral=True, integral_time=t_i, max_correction=1.0) == OK
@@ -220,7 +220,7 @@ def test_ensure_builds_once_and_rebuilds_on_change(tmp_path):
     assert {k: p.stat().st_mtime_ns for k, p in again.items()} == mtimes
     params = tmp_path / "other.toml"
     params.write_text(DEFAULT_PARAMS.read_text().replace(
-        "k_internal_n_per_mm = 15.0", "k_internal_n_per_mm = 7.5"))
+        "k_i_n_per_mm = 15.0", "k_i_n_per_mm = 7.5"))
     changed = ensure_controller_fmus(tmp_path, params_path=params)
     md = read_model_description(str(changed["fmi3"]))
     assert md.guid != guid  # the instantiation token follows the hash

@@ -55,11 +55,11 @@ def run_samples(c: FMUSlave, poses, forces):
 def test_random_poses_match_python_reference(fmus, version):
     poses, forces = random_cases(N_RANDOM, seed=4)
     rng = np.random.default_rng(5)
-    k_n_per_mm = rng.uniform(5.0, 30.0, 3)  # unequal channels catch a swapped k
-    ref = np.array([joint_targets(P, pose, f, k_n_per_mm * 1e3)
+    k_i_n_per_mm = rng.uniform(5.0, 30.0, 3)  # unequal channels catch a swapped k
+    ref = np.array([joint_targets(P, pose, f, k_i_n_per_mm * 1e3)
                     for pose, f in zip(poses, forces, strict=True)])  # raises if out of range
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(**{f"k_i{i + 1}_n_per_mm": k for i, k in enumerate(k_n_per_mm)},
+        assert c.initialize(**{f"k_i{i + 1}_n_per_mm": k for i, k in enumerate(k_i_n_per_mm)},
                             max_correction=np.inf) == OK
         q, status = run_samples(c, poses, forces)
     assert np.all(status == 0)
@@ -74,7 +74,7 @@ def test_random_poses_match_python_reference(fmus, version):
 def test_correction_bound_scales_like_reference(fmus, version):
     poses, forces = random_cases(200, seed=6)
     bound = 0.4e-3  # 20 N / 15 N/mm = 1.33 mm: most samples are scaled down
-    ref = np.array([joint_targets(P, pose, f, P.controller.k_internal, max_correction=bound)
+    ref = np.array([joint_targets(P, pose, f, P.controller.k_i, max_correction=bound)
                     for pose, f in zip(poses, forces, strict=True)])
     with FMUSlave(fmus[version]) as c:
         assert c.initialize(max_correction=bound) == OK
@@ -95,7 +95,7 @@ def test_feedback_off_and_non_redundant(fmus, version):
         q, _ = run_samples(c, poses, forces)
         assert c.get("swings_driven")[0]  # redundant by default
     assert np.max(np.abs(q - off)) < 1e-9
-    on = np.array([joint_targets(P, pose, f, P.controller.k_internal)
+    on = np.array([joint_targets(P, pose, f, P.controller.k_i)
                    for pose, f in zip(poses, forces, strict=True)])
     with FMUSlave(fmus[version]) as c:
         assert c.initialize(redundant=False) == OK
@@ -109,7 +109,7 @@ def test_feedback_off_and_non_redundant(fmus, version):
 def test_integral_term_law(fmus, version):
     """dP_n = u_n + z_n, z_n = z_{n-1} + T_s u_n / T_I; no integration while bounded."""
     t_i, bound = 0.1, 1.2e-3
-    k = P.controller.k_internal
+    k = P.controller.k_i
     pose = nominal_pose(P.geometry)
     f = np.array([6.0, -3.0, 1.0])
     z, expected = np.zeros(3), []
@@ -154,7 +154,7 @@ def test_correction_is_negative_feedback(fmus, version):
     plate at their targets). The change is measured from the FMU's joint targets through
     the legs' forward kinematics, so it checks the C sign conventions end to end.
     """
-    k = P.controller.k_internal
+    k = P.controller.k_i
     pose = nominal_pose(P.geometry) + [0.01, -0.005, 0.0, 0.05, -0.08, 0.1]
     with FMUSlave(fmus[version]) as c:
         assert c.initialize(**dict(zip(POSE_INPUTS, pose, strict=True))) == OK

@@ -209,7 +209,7 @@ BAD_POSES = [
 @pytest.mark.parametrize("pose, code, exc, words", BAD_POSES)
 def test_pose_outside_workspace_holds_targets(slave, pose, code, exc, words):
     with pytest.raises(exc):
-        joint_targets(P, pose, [0, 0, 0], P.controller.k_internal)  # the reference agrees
+        joint_targets(P, pose, [0, 0, 0], P.controller.k_i)  # the reference agrees
     running(slave)
     q = slave.get_reals(JOINT_OUTPUTS)
     slave.set(**dict(zip(POSE_INPUTS, pose, strict=True)))

@@ -158,7 +158,7 @@ def test_same_result_in_process_and_through_the_fmus(fmus, tmp_path):
 
 
 def test_a_plant_failure_stops_with_the_time_and_keeps_the_record(fmus, tmp_path):
-    sc = scenario_from_dict({"name": "fault", "controller": {"k_internal_n_per_mm": 15.0},
+    sc = scenario_from_dict({"name": "fault", "controller": {"k_i_n_per_mm": 15.0},
                              "motion": {"end_time_s": 1.0, "move_time_s": 0.0},
                              "disturbance": {"wrench": [0, 0, -1e7, 0, 0, 0],
                                              "wrench_on_s": 0.3}})

@@ -251,7 +251,7 @@ def test_a_failing_package_run_is_named_and_the_record_written(fmus, tmp_path):
     from cosim.engine.run import run_package
     from cosim.engine.scenario import scenario_from_dict
 
-    sc = scenario_from_dict({"name": "fault", "controller": {"k_internal_n_per_mm": 15.0},
+    sc = scenario_from_dict({"name": "fault", "controller": {"k_i_n_per_mm": 15.0},
                              "motion": {"end_time_s": 1.0, "move_time_s": 0.0},
                              "disturbance": {"wrench": [0, 0, -1e7, 0, 0, 0],
                                              "wrench_on_s": 0.3}})

@@ -17,7 +17,7 @@ from cosim.study.study import StudyError, load_study
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = """name = "{name}"
 [controller]
-k_internal_n_per_mm = 15.0
+k_i_n_per_mm = 15.0
 [motion]
 end_time_s = 0.4
 move_time_s = 0.2
@@ -43,7 +43,7 @@ def _study(tmp_path, body: str) -> Path:
 
 def test_a_study_naming_an_unknown_parameter_is_refused(capsys, tmp_path):
     f = _study(tmp_path, '[fixed]\nscenario = "fig12"\nslit_stifness_n_per_mm = 5.0\n'
-                         '[grid]\nk_internal_n_per_mm = [5.0, 15.0]\n')
+                         '[grid]\nk_i_n_per_mm = [5.0, 15.0]\n')
     _refused(capsys, ["study", str(f)], tmp_path, "[fixed] unknown parameter(s) "
              "['slit_stifness_n_per_mm']", "allowed [", "'slit_stiffness_n_per_mm'")
 
@@ -58,11 +58,11 @@ def test_a_study_with_failed_points_ends_with_their_table_and_exit_1(capsys, tmp
     f = tmp_path / "flaky.toml"
     f.write_text('name = "flaky"\nrunner = "study_helpers:fail_on_negative_gain"\n'
                  '[fixed]\nsample_period_s = 0.02\nk_side_n_per_mm = 3.5\nsamples = 40\n'
-                 '[grid]\nk_internal_n_per_mm = [15.0, -1.0]\n')
+                 '[grid]\nk_i_n_per_mm = [15.0, -1.0]\n')
     assert main(["--results", str(tmp_path), "--no-progress", "study", str(f)]) == 1
     err = capsys.readouterr().err
-    assert "1 point(s) failed:" in err and "internal stiffness must be positive" in err
-    assert "'k_internal_n_per_mm': -1.0" in err
+    assert "1 point(s) failed:" in err and "gain k_i must be positive" in err
+    assert "'k_i_n_per_mm': -1.0" in err
 
 
 def test_studies_are_found_by_name_and_by_path_from_any_directory(monkeypatch, tmp_path):
@@ -92,7 +92,7 @@ def test_a_scenario_with_an_unreachable_start_is_refused(capsys, tmp_path):
 
 def test_a_trajectory_through_an_unreachable_pose_is_refused():
     with pytest.raises(ScenarioError, match=r"the trajectory .* at t = .* is not reachable"):
-        scenario_from_dict({"name": "t", "controller": {"k_internal_n_per_mm": 15.0},
+        scenario_from_dict({"name": "t", "controller": {"k_i_n_per_mm": 15.0},
                             "motion": {"start": [-69.2, -69.1, 65.9, -7.1, 3.2, -23.5],
                                        "target": [-75.4, 61.7, 71.3, 0.1, -48.4, -42.9],
                                        "end_time_s": 1.0, "move_time_s": 1.0}})

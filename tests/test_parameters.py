@@ -2,6 +2,7 @@
 
 import copy
 import math
+import re
 import tomllib
 
 import pytest
@@ -21,7 +22,7 @@ def test_prototype_loads_in_si():
     assert g.distal_length == pytest.approx(0.150)
     assert p.actuators.gear_ratio == pytest.approx(1 / 500)
     assert p.actuators.peak_torque == pytest.approx(1.3)
-    assert p.controller.k_internal == pytest.approx(15e3)  # 15 N/mm
+    assert p.controller.k_i == pytest.approx(15e3)  # 15 N/mm
     assert p.controller.sample_period == pytest.approx(0.020)
     assert p.joint_limits.swing_min == pytest.approx(math.radians(-85))
 
@@ -52,7 +53,7 @@ _DELETE = object()
     ("geometry", "distal_length_mm", -5.0, r"distal_length_mm = -5.0 is out of range; "
                                            r"allowed \(0, 2000\]"),
     ("actuators", "gear_ratio", 500.0, r"gear_ratio = 500.0 is out of range"),
-    ("controller", "k_internal_n_per_mm", 0.0, r"k_internal_n_per_mm = 0.0 is out of range"),
+    ("controller", "k_i_n_per_mm", 0.0, r"k_i_n_per_mm = 0.0 is out of range"),
     ("sensor", "slit_stiffness_n_per_mm", float("nan"), r"slit_stiffness_n_per_mm = nan"),
 ])
 def test_bad_value_is_refused_naming_key_and_value(raw, section, key, value, expect):
@@ -96,5 +97,67 @@ def test_unreadable_and_invalid_files(tmp_path):
 
 def test_replace_makes_a_modified_copy():
     p = load_params()
-    q = p.replace("controller", k_internal=5e3)
-    assert q.controller.k_internal == 5e3 and p.controller.k_internal == 15e3
+    q = p.replace("controller", k_i=5e3)
+    assert q.controller.k_i == 5e3 and p.controller.k_i == 15e3
+
+
+def test_the_gain_k_i_has_one_home_for_default_unit_and_range():
+    """prototype.toml [controller] k_i_n_per_mm is the one home: the scenario schema, the
+    loop-model runner, the controller FMU's table and the C header generated for model.c take
+    its default, unit and range from it; the unit conversion is models.schema.N_PER_MM."""
+    from cosim.engine.scenario import K_I
+    from cosim.study.runners import _LOOP_FIELDS
+    from fmus.cmodel import UNITS, variables_header
+    from fmus.controller.variables import BY_NAME, MODEL
+    from models.parameters import field, file_value
+    from models.schema import N_PER_MM
+
+    p = load_params()
+    home = field("controller", "k_i_n_per_mm")
+    assert home.factor == N_PER_MM and file_value(p, "controller", "k_i_n_per_mm") == 15.0
+    loop = next(f for f in _LOOP_FIELDS if f.key == home.key)
+    for copy_ in (K_I, loop):
+        assert (copy_.key, copy_.lo, copy_.hi, copy_.lo_open, copy_.factor) == (
+            home.key, home.lo, home.hi, home.lo_open, 1.0)
+    header = variables_header(MODEL, p, "token")
+    for i in (1, 2, 3):
+        v = BY_NAME[f"k_i{i}_n_per_mm"]
+        assert v.unit == "N/mm" and v.start(p) == 15.0 and home.range_text() in v.description
+        assert f"#define START_k_i{i}_n_per_mm 15.0" in header
+    assert f"#define K_I_LO_N_PER_MM {home.lo!r}" in header
+    assert f"#define K_I_HI_N_PER_MM {home.hi!r}" in header
+    assert f'#define K_I_RANGE "{home.range_text()}"' in header
+    assert f"#define N_PER_MM {N_PER_MM!r}" in header
+    assert UNITS["N/mm"][1] == N_PER_MM
+    source = (MODEL.source_dir / "model.c").read_text()
+    uses = re.findall(r"k_i_n_per_mm\[[^]]*\] \* (\w+)", source)
+    assert uses == ["N_PER_MM"]  # the law's one conversion, no literal
+    assert "value > K_I_LO_N_PER_MM && value <= K_I_HI_N_PER_MM" in source
+
+
+def test_the_plant_fmu_takes_its_parameters_ranges_from_the_files():
+    """Every plant FMU parameter that sets a parameter-file value has that key's unit and
+    range, and starts at the file's value (an Integer may be narrower: FMI's 32 bits)."""
+    from fmus.plant.variables import PARAMETERS
+    from models.parameters import field
+    from models.plant.params import field as plant_field
+    from models.plant.params import load_plant_params
+
+    files = {"params": (field, load_params()), "plant_params": (plant_field,
+                                                                 load_plant_params())}
+    checked = 0
+    for v in PARAMETERS:
+        if not v.target or v.target[0] not in files:
+            continue
+        get, values = files[v.target[0]]
+        home = get(v.target[1], v.name)
+        assert home.attr == v.target[2], v.name
+        if v.type == "Integer":
+            assert home.lo <= v.field.lo and v.field.hi <= home.hi, v.name
+        else:
+            assert (v.field.lo, v.field.hi, v.field.lo_open, v.field.factor) == (
+                home.lo, home.hi, home.lo_open, home.factor), v.name
+        si = getattr(getattr(values, v.target[1]), v.target[2])
+        assert v.start == pytest.approx(si / home.factor, rel=1e-15), v.name
+        checked += 1
+    assert checked >= 15

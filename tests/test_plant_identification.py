@@ -21,14 +21,14 @@ P = load_params()
 PP = load_plant_params()
 
 
-def _loop(k_n_per_mm: float, pp=PP, samples: int = 75) -> np.ndarray:
+def _loop(k_i_n_per_mm: float, pp=PP, samples: int = 75) -> np.ndarray:
     """f_i (samples + 1, 3) [N]: standing internal force, then feedback on from sample 0."""
     pose = nominal_pose(P.geometry)
     st = PlantStepper(P, pp, payload_mass=1.0)
     st.step(0.5)
     out = [st.internal_forces().copy()]
     for _ in range(samples):
-        st.set_targets(joint_targets(P, pose, st.internal_forces(), k_n_per_mm * 1e3,
+        st.set_targets(joint_targets(P, pose, st.internal_forces(), k_i_n_per_mm * 1e3,
                                      check_limits=False))
         st.step(P.controller.sample_period)
         out.append(st.internal_forces().copy())

@@ -21,7 +21,7 @@ WINDOW = (1200, 2000)
 FAULT = """name = "fault"
 description = "a load no plant survives, at 0.3 s"
 [controller]
-k_internal_n_per_mm = 15.0
+k_i_n_per_mm = 15.0
 [motion]
 end_time_s = 1.0
 move_time_s = 0.0
@@ -54,10 +54,10 @@ delay = 1
 samples = 60
 [grid]
 k_side_n_per_mm = [2.0, 3.5]
-k_internal_n_per_mm = [5.0, 15.0]
+k_i_n_per_mm = [5.0, 15.0]
 [[points]]
 k_side_n_per_mm = 3.5
-k_internal_n_per_mm = -1.0
+k_i_n_per_mm = -1.0
 """
 
 
@@ -185,7 +185,7 @@ def test_the_study_report_lists_the_failed_points_first_and_links_every_point(st
     page = path.read_text()
     banner = page.index('class="banner failed"')
     assert banner < page.index("<img") and "1 of 5 points FAILED" in page
-    assert "internal stiffness must be positive" in page[banner:page.index("</div>", banner)]
+    assert "gain k_i must be positive" in page[banner:page.index("</div>", banner)]
     keys = re.findall(r'href="points/([0-9a-f]{16})\.html"', page)
     assert len(keys) == 5
     for k in keys:

@@ -13,8 +13,9 @@ from cosim.engine.scenario import (
     quintic,
     scenario_from_dict,
 )
+from models.parameters import load_params
 
-BASE = {"name": "t", "controller": {"k_internal_n_per_mm": 15.0},
+BASE = {"name": "t", "controller": {"k_i_n_per_mm": 15.0},
         "motion": {"end_time_s": 1.0, "move_time_s": 0.5}}
 
 
@@ -39,11 +40,22 @@ def test_every_shipped_scenario_loads():
     ({"motion": {"end_time_s": 1.0, "start": [0, 0]}}, r"start = \[0, 0\] must be 'nominal'"),
     ({"motion": {"end_time_s": 1.01, "move_time_s": 0.5}}, r"end_time_s = 1.01 must be a mult"),
     ({"motion": {"end_time_s": 1.0, "move_time_s": 2.0}}, r"move_time_s = 2.0 exceeds"),
-    ({"controller": {}}, r"missing key \[controller\] k_internal_n_per_mm"),
+    ({"controller": {"k_i_n_per_mm": 0.0}}, r"k_i_n_per_mm = 0.0 is out of range; allowed "
+                                              r"\(0, 1e\+06\]"),
+    ({"controller": {"k_i_n_per_mm": [15.0, 2e6]}}, r"k_i_n_per_mm = 2000000.0 is out of range"),
 ])
 def test_bad_scenarios_are_refused_naming_key_and_value(change, message):
     with pytest.raises(ScenarioError, match=message):
         scenario_from_dict({**BASE, **change}, where="bad.toml")
+
+
+def test_a_scenario_without_a_gain_takes_the_parameter_files():
+    """k_i's default is prototype.toml's (15 N/mm), and follows another parameter set."""
+    assert scenario_from_dict({**BASE, "controller": {}}).k_i_n_per_mm == 15.0
+    assert load_scenario("fig13c").k_i_n_per_mm == 15.0
+    p = load_params()
+    p20 = p.replace("controller", k_i=20e3)
+    assert scenario_from_dict({**BASE, "controller": {}}, p=p20).k_i_n_per_mm == 20.0
 
 
 def test_unknown_scenario_lists_the_known_ones(capsys):

@@ -152,5 +152,5 @@ def test_control_law_reference():
     a = input_points(p.geometry, pose)
     assert np.allclose(corrected_points(p, pose, [1e-3, 0, 0]),
                        corrected_targets(a, [15.0, 0, 0], 15e3), atol=1e-15)
-    with pytest.raises(ValueError, match="internal stiffness k must be positive"):
+    with pytest.raises(ValueError, match="gain k_i must be positive"):
         joint_targets(p, pose, [1, 0, 0], -1.0)

@@ -21,7 +21,7 @@ def test_a_cosim_sobol_study_runs_on_two_workers_resumes_and_leaves_no_scratch(t
     st = study_from_dict({"name": "cosim-sobol", "kind": "sobol", "runner": "cosim",
                           "fixed": {"scenario": "fig12", "end_time_s": 1.0},
                           "sobol": {"samples": 4, "seed": 3, "metrics": METRICS},
-                          "parameters": {"k_internal_n_per_mm": [10.0, 20.0],
+                          "parameters": {"k_i_n_per_mm": [10.0, 20.0],
                                          "filter_time_constant_ms": [16.0, 48.0]}})
     assert len(st.points) == 4 * (2 + 2)
     out, scratch = tmp_path / "out", tmp_path / "scratch"
@@ -70,7 +70,7 @@ runner = "cosim"
 scenario = "fig12"
 end_time_s = 1.0
 [grid]
-k_internal_n_per_mm = [5.0, 10.0, 15.0, 20.0]
+k_i_n_per_mm = [5.0, 10.0, 15.0, 20.0]
 """
 
 

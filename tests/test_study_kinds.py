@@ -59,9 +59,9 @@ def test_a_log_axis_maps_its_ends_exactly_and_stored_points_at_them_belong():
     assert (to_param(spec, "x", 0.0), to_param(spec, "x", 1.0)) == (5.0, 200.0)
     assert to_param(spec, "x", 0.5) == pytest.approx(np.sqrt(5.0 * 200.0))
     assert to_unit(spec, "x", to_param(spec, "x", 0.3)) == pytest.approx(0.3)
-    inside = {**LOOP, "k_internal_n_per_mm": 4.999999999999999, "k_side_n_per_mm": 8.0}
+    inside = {**LOOP, "k_i_n_per_mm": 4.999999999999999, "k_side_n_per_mm": 8.0}
     assert belongs(spec, LOOP, inside)  # rounding at a bound, as another writer may store
-    assert not belongs(spec, LOOP, {**inside, "k_internal_n_per_mm": 4.99})
+    assert not belongs(spec, LOOP, {**inside, "k_i_n_per_mm": 4.99})
     assert not belongs(spec, LOOP, {**inside, "delay": 0})
 
 
@@ -83,9 +83,9 @@ def _exact_indices(ki_range, ks_range, n=200):
     var = w @ y ** 2 @ w - mean ** 2
     v_ki = w @ (y @ w) ** 2 - mean ** 2
     v_ks = w @ (w @ y) ** 2 - mean ** 2
-    return ({"k_internal_n_per_mm": v_ki / var, "k_side_n_per_mm": v_ks / var,
+    return ({"k_i_n_per_mm": v_ki / var, "k_side_n_per_mm": v_ks / var,
              "servo_tau_s": 0.0},
-            {"k_internal_n_per_mm": 1 - v_ks / var, "k_side_n_per_mm": 1 - v_ki / var,
+            {"k_i_n_per_mm": 1 - v_ks / var, "k_side_n_per_mm": 1 - v_ki / var,
              "servo_tau_s": 0.0})
 
 
@@ -98,8 +98,8 @@ def test_sobol_indices_of_the_loop_model_match_the_exact_ones_within_their_confi
     for r in recs[:20]:  # the metric is the closed form the reference integrates
         p = r["params"]
         assert r["metrics"]["steady_internal_force"] == pytest.approx(
-            _steady(p["k_internal_n_per_mm"], p["k_side_n_per_mm"]), abs=1e-9)
-    s1, st_ = _exact_indices(bounds["k_internal_n_per_mm"], bounds["k_side_n_per_mm"])
+            _steady(p["k_i_n_per_mm"], p["k_side_n_per_mm"]), abs=1e-9)
+    s1, st_ = _exact_indices(bounds["k_i_n_per_mm"], bounds["k_side_n_per_mm"])
     rows = [r for r in json.loads((tmp_path / "indices.json").read_text())["rows"]
             if r["metric"] == "steady_internal_force"]
     assert len(rows) == 6 and all(r["used"] == r["planned"] == 128 for r in rows)
@@ -121,14 +121,14 @@ def test_morris_screening_ranks_the_servo_lag_last_for_the_residual_force(tmp_pa
                           "fixed": {"sample_period_s": 0.02, "delay": 1},
                           "morris": {"trajectories": 8, "seed": 2,
                                      "metrics": ["steady_internal_force", "no_such_metric"]},
-                          "parameters": {"k_internal_n_per_mm": [10.0, 30.0],
+                          "parameters": {"k_i_n_per_mm": [10.0, 30.0],
                                          "k_side_n_per_mm": [1.0, 4.0],
                                          "servo_tau_s": [0.01, 0.03]}})
     assert len(st.points) == 8 * 4
     run_study(st, tmp_path, n_workers=1, progress=False)
     info = json.loads((tmp_path / "indices.json").read_text())
     mu = {r["parameter"]: r["value"] for r in info["rows"] if r["index"] == "mu_star"}
-    assert mu["servo_tau_s"] < 1e-9 < 0.01 < min(mu["k_internal_n_per_mm"],
+    assert mu["servo_tau_s"] < 1e-9 < 0.01 < min(mu["k_i_n_per_mm"],
                                                   mu["k_side_n_per_mm"])
     assert info["notes"] == [f"no_such_metric: not a metric of this runner; its metrics are "
                              f"{sorted(read_points(st, tmp_path)[0]['metrics'])}"]
@@ -139,7 +139,7 @@ def test_a_sensitivity_study_from_the_command_line(tmp_path, capsys):
     f.write_text('name = "m"\nkind = "morris"\nrunner = "loop-model"\n'
                  '[fixed]\nsample_period_s = 0.02\nservo_tau_s = 0.035\n'
                  '[morris]\ntrajectories = 4\nseed = 5\n'
-                 '[parameters]\nk_internal_n_per_mm = [10.0, 30.0]\n'
+                 '[parameters]\nk_i_n_per_mm = [10.0, 30.0]\n'
                  'k_side_n_per_mm = [1.0, 4.0]\n')
     assert main(["--results", str(tmp_path), "--no-progress", "study", str(f),
                  "--workers", "1"]) == 0
@@ -152,10 +152,10 @@ def test_a_sensitivity_study_from_the_command_line(tmp_path, capsys):
 
 
 ADAPTIVE = {"name": "a", "kind": "adaptive", "runner": "loop-model", "fixed": LOOP,
-            "adaptive": {"x": "k_internal_n_per_mm", "x_bounds": [2.5, 30.0],
+            "adaptive": {"x": "k_i_n_per_mm", "x_bounds": [2.5, 30.0],
                          "y": "k_side_n_per_mm", "y_bounds": [1.0, 8.0], "max_points": 50}}
 SOBOL = {"name": "s", "kind": "sobol", "runner": "loop-model", "fixed": LOOP,
-         "sobol": {"samples": 8}, "parameters": {"k_internal_n_per_mm": [10.0, 30.0],
+         "sobol": {"samples": 8}, "parameters": {"k_i_n_per_mm": [10.0, 30.0],
                                                  "k_side_n_per_mm": [1.0, 4.0]}}
 
 
@@ -172,8 +172,8 @@ def _with(base, section, **kw):
                                                 r"allowed \[8, 100000\]"),
     (_with(ADAPTIVE, "adaptive", x_bounds=[30.0, 2.5]), r"x_bounds = \[30, 2.5\] must increase"),
     (_with(ADAPTIVE, "adaptive", x_bounds=[-1.0, 2.5]),
-     r"\[adaptive\] x_bounds: k_internal_n_per_mm = -1.0 is out of range"),
-    (_with(ADAPTIVE, "adaptive", y="k_internal_n_per_mm"), r"x and y are both"),
+     r"\[adaptive\] x_bounds: k_i_n_per_mm = -1.0 is out of range"),
+    (_with(ADAPTIVE, "adaptive", y="k_i_n_per_mm"), r"x and y are both"),
     (_with(ADAPTIVE, "adaptive", y="colour"), r"unknown parameter\(s\) \['colour'\]"),
     (_with(ADAPTIVE, "adaptive", boundaries=["edge"]),
      r"boundaries = \['edge'\] must be a non-empty list of \['stability limit'"),
@@ -181,7 +181,7 @@ def _with(base, section, **kw):
                                                               r"also in \[fixed\]"),
     (_with(SOBOL, "sobol", samples=100), r"\[sobol\] samples = 100 must be a power of 2"),
     (_with(SOBOL, "sobol", resamples=True), r"resamples = True is a bool"),
-    ({**SOBOL, "parameters": {"k_internal_n_per_mm": [10.0, 30.0]}},
+    ({**SOBOL, "parameters": {"k_i_n_per_mm": [10.0, 30.0]}},
      r"\[parameters\] must be a table of at least two parameters"),
     (_with(SOBOL, "parameters", k_side_n_per_mm=[4.0, 1.0]),
      r"\[parameters\] k_side_n_per_mm = \[4.0, 1.0\] must be \[lo, hi\] with lo < hi"),
@@ -206,6 +206,6 @@ def test_the_cosim_sensitivity_studies_are_checked_at_both_ends_of_their_ranges(
         assert st.planned in (64 * 12, 10 * 11, 133)
     bad = {"name": "b", "kind": "sobol", "runner": "cosim", "fixed": {"scenario": "fig12"},
            "sobol": {"samples": 4}, "parameters": {"backlash_deg": [0.0, 9.0],
-                                                   "k_internal_n_per_mm": [5.0, 15.0]}}
+                                                   "k_i_n_per_mm": [5.0, 15.0]}}
     with pytest.raises(StudyError, match=r"backlash_deg = 9.0 is out of range"):
         study_from_dict(bad)

@@ -12,12 +12,12 @@ from cosim.study.study import run_study, study_from_dict
 LOOP = {"sample_period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 60}
 KINDS = {
     "adaptive": {"name": "a", "kind": "adaptive", "runner": "loop-model", "fixed": LOOP,
-                 "adaptive": {"x": "k_internal_n_per_mm", "x_bounds": [2.5, 30.0],
+                 "adaptive": {"x": "k_i_n_per_mm", "x_bounds": [2.5, 30.0],
                               "y": "k_side_n_per_mm", "y_bounds": [1.0, 8.0],
                               "max_points": 24, "resolution": 0.1}},
     "morris": {"name": "m", "kind": "morris", "runner": "loop-model", "fixed": LOOP,
                "morris": {"trajectories": 4, "seed": 1},
-               "parameters": {"k_internal_n_per_mm": [10.0, 30.0],
+               "parameters": {"k_i_n_per_mm": [10.0, 30.0],
                               "k_side_n_per_mm": [1.0, 4.0]}},
 }
 FIGURE = {"adaptive": "fig-map", "morris": "fig-indices"}

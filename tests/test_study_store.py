@@ -20,7 +20,7 @@ from cosim.study.study import read_points, run_study, study_from_dict
 HERE = Path(__file__).parent
 BASE = {"name": "t", "runner": "loop-model",
         "fixed": {"sample_period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 80},
-        "grid": {"k_side_n_per_mm": [2.0, 3.5], "k_internal_n_per_mm": [5.0, 10.0, 15.0]}}
+        "grid": {"k_side_n_per_mm": [2.0, 3.5], "k_i_n_per_mm": [5.0, 10.0, 15.0]}}
 
 
 def _damage(pts: Path, keys: list[str]) -> dict[str, Path]:
@@ -94,7 +94,7 @@ def test_ctrl_c_stops_cleanly_with_exit_130_and_a_rerun_resumes(tmp_path):
     study = tmp_path / "slow.toml"
     study.write_text('name = "slow"\nrunner = "study_helpers:slow_loop_point"\n'
                      '[fixed]\nsample_period_s = 0.02\nk_side_n_per_mm = 3.5\nsamples = 40\n'
-                     '[grid]\nk_internal_n_per_mm = [4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, '
+                     '[grid]\nk_i_n_per_mm = [4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, '
                      '12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0, 19.0]\n')
     pts = tmp_path / "studies" / "slow" / "points"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get(
@@ -129,7 +129,7 @@ def test_ctrl_c_stops_cleanly_with_exit_130_and_a_rerun_resumes(tmp_path):
 def test_failed_points_are_kept_on_a_rerun_and_retried_on_request(tmp_path):
     sys.path.insert(0, str(HERE))
     st = study_from_dict({**BASE, "runner": "study_helpers:fail_on_negative_gain",
-                          "grid": {"k_side_n_per_mm": [3.5], "k_internal_n_per_mm": [-1.0, 10.0]}})
+                          "grid": {"k_side_n_per_mm": [3.5], "k_i_n_per_mm": [-1.0, 10.0]}})
     first = run_study(st, tmp_path, n_workers=1, progress=False)
     assert (first.computed, first.failed) == (2, 1)
     assert run_study(st, tmp_path, n_workers=1, progress=False).computed == 0

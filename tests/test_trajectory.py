@@ -138,7 +138,7 @@ def test_system_with_the_source_equals_the_inputs_pseudo_component(name, changes
     """Gauss-Seidel, the main job's coupling: exactly equal (0.0), so the switch to the source
     FMU left the paper's runs unchanged."""
     if changes is None:  # a load step on the plate at 0.15 s
-        sc = scenario_from_dict({"name": "load", "controller": {"k_internal_n_per_mm": 15.0},
+        sc = scenario_from_dict({"name": "load", "controller": {"k_i_n_per_mm": 15.0},
                                  "motion": {"end_time_s": 0.4, "move_time_s": 0.2},
                                  "disturbance": {"wrench": [2.0, 0, -5.0, 0, 0.1, 0],
                                                  "wrench_on_s": 0.15}})

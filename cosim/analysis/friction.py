@@ -105,7 +105,7 @@ def fig13a_data(pp=None) -> dict:
         cols["static_level"].append(lev)
         cols["joints"].append(st.joint_angles())
 
-    k = sc.k_internal_n_per_mm * N_PER_MM
+    k = sc.k_i_n_per_mm * N_PER_MM
     for n in range(round(sc.end_time_s / dt)):
         t = n * dt
         if n == 0:

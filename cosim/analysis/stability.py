@@ -72,8 +72,8 @@ def identify(slit_n_per_mm: float, samples: int = 40, amplitude: float = 3e-4,
     return Identified(slit_n_per_mm, k_int, modes, step, sample_period)
 
 
-def mode_response(step: np.ndarray, k_internal: float, n: int = 100) -> np.ndarray:
-    """f_n / f_0 of one mode under the paper's law with internal stiffness ``k_internal``
+def mode_response(step: np.ndarray, k_i: float, n: int = 100) -> np.ndarray:
+    """f_n / f_0 of one mode under the paper's law with gain ``k_i``
     [N/m]."""
     s = np.concatenate([step, np.full(max(0, n - len(step) + 1), step[-1])])
     f = np.empty(n)
@@ -81,7 +81,7 @@ def mode_response(step: np.ndarray, k_internal: float, n: int = 100) -> np.ndarr
     u_prev = 0.0
     for i in range(n):
         f[i] = 1.0 - float(np.dot(s[i:0:-1], du[:i])) if i else 1.0
-        u = f[i] / k_internal
+        u = f[i] / k_i
         du[i] = u - u_prev
         u_prev = u
         if not np.isfinite(f[i]) or abs(f[i]) > 1e6:
@@ -90,11 +90,11 @@ def mode_response(step: np.ndarray, k_internal: float, n: int = 100) -> np.ndarr
     return f
 
 
-def predict_class(ident: Identified, k_internal: float, n: int = 100) -> str:
-    """Worst class over the three modes at internal stiffness ``k_internal`` [N/m]."""
+def predict_class(ident: Identified, k_i: float, n: int = 100) -> str:
+    """Worst class over the three modes at gain ``k_i`` [N/m]."""
     out = []
     for m in range(3):
-        f = mode_response(ident.step[m], k_internal, n)
+        f = mode_response(ident.step[m], k_i, n)
         out.append(classify(f, settled=None if not np.all(np.isfinite(f)) else
                             float(np.mean(f[-n // 4:]))))
     return worst_class(out)

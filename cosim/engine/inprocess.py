@@ -44,8 +44,8 @@ def run_inprocess(sc: Scenario, internal_step: float | None = None,
     n = round(sc.end_time_s / h)
     cols = [r for r in RECORD if r.startswith("plant.")]
     out = np.zeros(n + 1, dtype=[("time", "f8")] + [(c, "f8") for c in cols])
-    k_internal = sc.k_internal_n_per_mm * N_PER_MM
-    q = joint_targets(p, traj(0.0), np.zeros(3), k_internal, feedback=False,
+    k_i = sc.k_i_n_per_mm * N_PER_MM
+    q = joint_targets(p, traj(0.0), np.zeros(3), k_i, feedback=False,
                       check_limits=False)
     st.set_targets(q)
     _row(out, 0, 0.0, st)
@@ -53,7 +53,7 @@ def run_inprocess(sc: Scenario, internal_step: float | None = None,
         t = k * h
         if k % ratio == 0:
             on = sc.feedback and t >= sc.feedback_on_s - 1e-9
-            q = joint_targets(p, traj(t), st.internal_forces(), k_internal, feedback=on,
+            q = joint_targets(p, traj(t), st.internal_forces(), k_i, feedback=on,
                               max_correction=p.controller.max_correction, check_limits=False)
         st.set_targets(q)
         st.set_external_wrench(np.array(sc.wrench) if any(sc.wrench) and

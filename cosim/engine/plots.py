@@ -97,7 +97,7 @@ def plot_fig12(runs: list[tuple[Scenario, np.ndarray]], path: Path) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 3.6), squeeze=False)
     for col, (sc, res) in enumerate(runs):
-        _forces(axes[0, col], res, f"({'abc'[col]}) k_i = {sc.k_internal_n_per_mm:g} N/mm")
+        _forces(axes[0, col], res, f"({'abc'[col]}) k_i = {sc.k_i_n_per_mm:g} N/mm")
         axes[0, col].axvline(sc.feedback_on_s, color="0.5", ls=":", lw=0.8,
                              label="feedback on")
         axes[0, col].legend(fontsize=8, loc="upper right")

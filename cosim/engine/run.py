@@ -69,10 +69,10 @@ def system(sc: Scenario, fmus: dict[str, Path], fmi_version: int = 2, p=None,
     if external not in ("fmu", "functions"):
         raise ValueError(f"external {external!r} must be 'fmu' or 'functions'")
     p = p or load_params()
-    k = sc.k_internal_n_per_mm
+    k_i = sc.k_i_n_per_mm
     switch = sc.feedback and sc.feedback_on_s > 0
     start = sc.start
-    ctrl_par = {"k_i1_n_per_mm": k, "k_i2_n_per_mm": k, "k_i3_n_per_mm": k,
+    ctrl_par = {"k_i1_n_per_mm": k_i, "k_i2_n_per_mm": k_i, "k_i3_n_per_mm": k_i,
                 "feedback": sc.feedback and not switch, "redundant": sc.redundant,
                 "integral": sc.integral, "integral_time": sc.integral_time_s,
                 # the initial inputs are the trajectory's start, also for importers that do

@@ -8,7 +8,8 @@ A scenario file (``cosim/scenarios/<name>.toml``)::
     redundant = true
     [controller]
     feedback = true
-    k_internal_n_per_mm = 15.0      # a list makes a family of runs (fig12)
+    k_i_n_per_mm = 15.0             # a list makes a family of runs (fig12); default and
+                                    # range: prototype.toml [controller]
     integral = false
     integral_time_s = 0.2
     feedback_on_s = 0.0             # feedback switched on at this time (the fig12 disturbance)
@@ -45,7 +46,7 @@ from models import schema
 from models.errors import JointLimitError, UnreachablePoseError
 from models.geometry import nominal_pose, singular_pose
 from models.kinematics import inverse_kinematics
-from models.parameters import Params, load_params
+from models.parameters import Params, field, file_value, load_params
 
 SCENARIOS = Path(__file__).parents[1] / "scenarios"
 #: the plant's plate models (models.plant.params.PLATES; not imported: no Exudyn here)
@@ -62,7 +63,7 @@ class Scenario:
     description: str
     redundant: bool
     feedback: bool
-    k_internal_n_per_mm: float
+    k_i_n_per_mm: float
     integral: bool
     integral_time_s: float
     feedback_on_s: float
@@ -85,7 +86,7 @@ class Scenario:
         """One scenario per k of a family, named ``<name>_k<k>``; else itself."""
         if not self.family:
             return [self]
-        return [replace(self, name=f"{self.name}_k{k:g}", k_internal_n_per_mm=k, family=())
+        return [replace(self, name=f"{self.name}_k{k:g}", k_i_n_per_mm=k, family=())
                 for k in self.family]
 
 
@@ -110,13 +111,14 @@ def _pose_field(key: str, p: Params) -> schema.Field:
     return schema.custom(key, convert, default=convert("", "nominal"))
 
 
-#: the internal-stiffness gain k_i of a run (the paper's N/mm)
-K_INTERNAL = schema.number("k_internal_n_per_mm", lo=0.1, hi=1e4)
+#: the law's gain k_i of a run in the paper's N/mm: unit and range those of the parameter
+#: file (prototype.toml [controller] k_i_n_per_mm)
+K_I = schema.in_file_unit(field("controller", "k_i_n_per_mm"))
 
 
-def _gain_field() -> schema.Field:
-    """k_internal_n_per_mm: one value, or a list of values (a family of runs)."""
-    one = K_INTERNAL
+def _gain_field(p: Params) -> schema.Field:
+    """k_i_n_per_mm: one value, or a list of values (a family of runs); default ``p``'s."""
+    one = K_I
 
     def convert(name: str, value):
         if isinstance(value, list):
@@ -125,7 +127,8 @@ def _gain_field() -> schema.Field:
             return tuple(schema.check_value(name, one, v, ScenarioError) for v in value)
         return schema.check_value(name, one, value, ScenarioError)
 
-    return schema.custom("k_internal_n_per_mm", convert)
+    return schema.custom("k_i_n_per_mm", convert,
+                         default=file_value(p, "controller", "k_i_n_per_mm"))
 
 
 def scenario_schema(p: Params) -> dict[str, list[schema.Field]]:
@@ -133,7 +136,7 @@ def scenario_schema(p: Params) -> dict[str, list[schema.Field]]:
     n, b = schema.number, schema.flag
     return {
         "mechanism": [b("redundant", default=True)],
-        "controller": [b("feedback", default=True), _gain_field(),
+        "controller": [b("feedback", default=True), _gain_field(p),
                        b("integral", default=False),
                        n("integral_time_s", lo=0.0, hi=1e3, lo_open=True,
                          default=p.controller.integral_time),
@@ -164,9 +167,9 @@ def scenario_from_dict(data: dict, where: str = "<dict>", p: Params | None = Non
                             f"digits, '_', '-' and '.', not starting with '.' (it names the "
                             f"run's folder)")
     family: tuple[float, ...] = ()
-    if isinstance(values["k_internal_n_per_mm"], tuple):
-        family = values["k_internal_n_per_mm"]
-        values["k_internal_n_per_mm"] = family[0]
+    if isinstance(values["k_i_n_per_mm"], tuple):
+        family = values["k_i_n_per_mm"]
+        values["k_i_n_per_mm"] = family[0]
     _check_whole(where, values, data.get("motion", {}), p)
     return Scenario(name=name, description=str(data.get("description", "")),
                     source=where, family=family, **values)

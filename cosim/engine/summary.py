@@ -55,9 +55,9 @@ def summary_text(done: dict) -> str:
     fig12 = {k: v for k, v in done.items() if k.startswith("fig12_")}
     if fig12:
         lines += ["", "Fig 12 (internal-force response, feedback switched on):"]
-        for sc, res, _ in sorted(fig12.values(), key=lambda v: -v[0].k_internal_n_per_mm):
+        for sc, res, _ in sorted(fig12.values(), key=lambda v: -v[0].k_i_n_per_mm):
             cls = fig12_classes(sc, res)
-            lines.append(f"  k = {sc.k_internal_n_per_mm:g} N/mm: {worst_class(cls)} "
+            lines.append(f"  k = {sc.k_i_n_per_mm:g} N/mm: {worst_class(cls)} "
                          f"(channels: {', '.join(cls)})")
     if "payload" in m:
         p = m["payload"]

@@ -160,7 +160,7 @@ def export(sc: Scenario, ssp: Path | None = None, fmu: Path | None = None,
 
     if sc.family:
         raise ExportError(f"scenario {sc.name!r} is a family of {len(sc.family)} runs; export "
-                         f"one of them (a file with one k_internal_n_per_mm)")
+                         f"one of them (a file with one k_i_n_per_mm)")
     fmus = fmus or ensure_fmus()
     out = []
     if ssp is None and fmu is None:

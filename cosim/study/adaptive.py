@@ -7,7 +7,7 @@ changes (``kind = "adaptive"``)::
     [fixed]
     sample_period_s = 0.02
     [adaptive]
-    x = "k_internal_n_per_mm"
+    x = "k_i_n_per_mm"
     x_bounds = [2.5, 30.0]
     y = "k_side_n_per_mm"
     y_bounds = [1.0, 8.0]

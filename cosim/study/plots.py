@@ -37,13 +37,12 @@ def predicted_classes(xs, ys, fun) -> np.ndarray:
 _UNITS = (("_n_per_mm", "N/mm"), ("_nm_per_rad", "N m/rad"), ("_nms_per_rad", "N m s/rad"),
           ("_ns_per_mm", "N s/mm"), ("_mm", "mm"), ("_ms", "ms"), ("_deg", "deg"),
           ("_kg", "kg"), ("_hz", "Hz"), ("_n", "N"), ("_m", "m"), ("_s", "s"))
-_NAMES = {"k_internal": "internal stiffness $k_i$", "slit_stiffness": "slit stiffness",
+_NAMES = {"k_i": "gain $k_i$", "slit_stiffness": "slit stiffness",
           "k_side": "effective side stiffness $k_s$", "web_thickness": "web thickness"}
 
 
 def quantity_label(key: str) -> str:
-    """Axis label of a parameter key: ``k_internal_n_per_mm`` -> ``internal stiffness k_i
-    [N/mm]``."""
+    """Axis label of a parameter key: ``k_i_n_per_mm`` -> ``gain k_i [N/mm]``."""
     for suffix, unit in _UNITS:
         if key.endswith(suffix):
             base = key[: -len(suffix)]
@@ -146,13 +145,13 @@ def predicted_by_analysis(x: str, y: str):
 
     from ..analysis.stability import identify, predict_class
 
-    axes = {"k_internal_n_per_mm", "slit_stiffness_n_per_mm"}
+    axes = {"k_i_n_per_mm", "slit_stiffness_n_per_mm"}
     if {x, y} != axes:
         return None
     ident = functools.lru_cache(None)(identify)
 
     def fun(xv, yv):
-        k, slit = (xv, yv) if x == "k_internal_n_per_mm" else (yv, xv)
+        k, slit = (xv, yv) if x == "k_i_n_per_mm" else (yv, xv)
         return predict_class(ident(float(slit)), float(k) * N_PER_MM)
 
     return fun

@@ -25,6 +25,7 @@ import numpy as np
 
 from models import schema
 from models.loop import NO_DISTURBANCE, response_classes, worst_class
+from models.parameters import field as parameter_field
 from models.signals import INTERNAL
 
 
@@ -92,7 +93,7 @@ def _builtin() -> dict[str, Runner]:
 
 _n = schema.number
 _LOOP_FIELDS = (
-    _n("k_internal_n_per_mm", lo=0.0, hi=1e6, lo_open=True),
+    schema.in_file_unit(parameter_field("controller", "k_i_n_per_mm")),
     _n("k_side_n_per_mm", lo=0.0, hi=1e6, lo_open=True),
     _n("sample_period_s", lo=0.0, hi=10.0, lo_open=True),
     _n("servo_tau_s", lo=0.0, hi=10.0, lo_open=True, default=None),
@@ -105,7 +106,7 @@ _LOOP_FIELDS = (
 def run_loop_point(params: dict) -> tuple[dict, dict]:
     """The linear loop model of :mod:`models.loop` at one point (cheap; the predicted map).
 
-    Parameters: k_internal_n_per_mm, k_side_n_per_mm (side stiffness of the effective
+    Parameters: k_i_n_per_mm, k_side_n_per_mm (side stiffness of the effective
     internal stiffness k_s N N^T, equilateral plate), sample_period_s, servo_tau_s,
     delay (0/1), integral_gain (default 0), samples (default 150).
     """
@@ -115,7 +116,7 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
     nn = np.array([[2, 0.5, 0.5], [0.5, 2, 0.5], [0.5, 0.5, 2]])
     k_e = v["k_side_n_per_mm"] * schema.N_PER_MM * nn
     period = v["sample_period_s"]
-    loop = closed_loop(k_e, v["k_internal_n_per_mm"] * schema.N_PER_MM, period,
+    loop = closed_loop(k_e, v["k_i_n_per_mm"] * schema.N_PER_MM, period,
                        tau=v["servo_tau_s"], delay=v["delay"], integral_gain=v["integral_gain"])
     n = v["samples"]
     f = loop.response(np.array([1.0, 0.0, 0.0]), n)
@@ -137,7 +138,7 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
 # ---------------------------------------------------------------------------------------
 
 #: scenario fields a cosim point may override
-SCENARIO_KEYS = ("k_internal_n_per_mm", "payload_mass_kg", "coupling", "plant_step_ms", "feedback",
+SCENARIO_KEYS = ("k_i_n_per_mm", "payload_mass_kg", "coupling", "plant_step_ms", "feedback",
                  "integral", "integral_time_s", "feedback_on_s", "end_time_s", "sensor_noise",
                  "redundant", "plate")
 #: controller FMU parameters a cosim point may set: study key -> (FMU variable, field)
@@ -152,10 +153,10 @@ def _cosim_fields() -> tuple[schema.Field, ...]:
     from fmus.plant.variables import study_fields
     from models.parameters import load_params
 
-    from ..engine.scenario import K_INTERNAL, scenario_schema
+    from ..engine.scenario import K_I, scenario_schema
 
     scen = {f.key: f for fields in scenario_schema(load_params()).values() for f in fields}
-    scen[K_INTERNAL.key] = K_INTERNAL  # one value per point (families are scenarios' own)
+    scen[K_I.key] = K_I  # one value per point (families are scenarios' own)
     out = [schema.custom("scenario", _known_scenario, default="fig12")]
     out += [dataclasses.replace(scen[k], default=None) for k in SCENARIO_KEYS]
     out += list(study_fields())

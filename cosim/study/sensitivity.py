@@ -10,7 +10,7 @@
     samples = 256            # N, a power of 2: N (D + 2) points for D parameters
     seed = 1
     [parameters]             # uniform ranges
-    k_internal_n_per_mm = [10.0, 30.0]
+    k_i_n_per_mm = [10.0, 30.0]
     k_side_n_per_mm = [1.0, 4.0]
 
 The points are SALib's seeded sample (Sobol: Saltelli's scheme on a scrambled Sobol'

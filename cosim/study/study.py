@@ -7,7 +7,7 @@ A study file (TOML) names a runner and the points to run::
     [fixed]                        # the same for every point
     sample_period_s = 0.02
     [grid]                         # cartesian product, in the order written
-    k_internal_n_per_mm = [5.0, 10.0, 15.0]
+    k_i_n_per_mm = [5.0, 10.0, 15.0]
     k_side_n_per_mm = [2.0, 3.5, 5.0]
 
 ``kind`` says how the points are chosen: ``"grid"`` (the default: ``[grid]`` and ``points``),

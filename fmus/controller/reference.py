@@ -48,7 +48,7 @@ def reference_input(p: Params) -> np.ndarray:
 
 def reference_result(p: Params, sig: np.ndarray) -> np.ndarray:
     """Joint targets, status and applied dP_i at each row time of ``sig`` (see module doc)."""
-    k = p.controller.k_internal
+    k = p.controller.k_i
     out = np.zeros(len(sig), dtype=[("time", float), *((n, float) for n in JOINT_OUTPUTS),
                                     ("status", float)])
     out["time"] = sig["time"]

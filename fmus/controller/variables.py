@@ -7,8 +7,11 @@ Everything that names a variable is generated from :data:`VARIABLES`: the C head
 sample period come from the parameter file via :func:`models.load_params`, so the Python
 model and the C controller read the same numbers.
 
-SI units everywhere except the internal stiffness, which the paper gives in N/mm: its
-variables are named ``k_i1_n_per_mm`` etc. and converted to N/m inside ``model.c``.
+SI units everywhere except the law's gain k_i (the paper's "internal stiffness", eq 24),
+which the paper gives in N/mm: its variables are named ``k_i1_n_per_mm`` etc., take their start
+and range from prototype.toml [controller] k_i_n_per_mm, and ``model.c`` checks them against
+that range and converts them to N/m with ``N_PER_MM`` (all three generated into
+``variables.h`` from :func:`models.parameters.field` and :data:`models.schema.N_PER_MM`).
 
 >>> [v.name for v in VARIABLES[:3]]
 ['time', 'x_target', 'y_target']
@@ -20,7 +23,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from models.parameters import Params
+from models.parameters import Params, field, file_value
 from models.schema import N_PER_MM
 from models.signals import INTERNAL, JOINTS, POSE, targets
 
@@ -48,6 +51,10 @@ _GEOMETRY = (
     ("distal_length", "five-bar distal link l2, elbow to input point"),
 )
 _LIMITS = ("motor1_min", "motor1_max", "motor2_min", "motor2_max", "swing_min", "swing_max")
+
+
+#: the gain's unit and range: those of the parameter file
+K_I = field("controller", "k_i_n_per_mm")
 
 
 def _table() -> list[Variable]:
@@ -79,8 +86,8 @@ def _table() -> list[Variable]:
         "true in the redundant mode: the plant servos phi_1..3 (else they are passive)")
     for i in range(1, 4):
         add(f"k_i{i}_n_per_mm", "Real", "parameter", "tunable",
-            f"internal stiffness k_i{i} (eq 24), > 0", "N/mm",
-            lambda p: p.controller.k_internal / N_PER_MM)
+            f"gain k_i{i} of the law (eq 24), in {K_I.range_text()}", "N/mm",
+            lambda p: file_value(p, "controller", K_I.key))
     # an input, not a parameter: a signal switches it on (Fig 12), and FMU containers and SSP
     # engines connect outputs to inputs only
     add("feedback", "Boolean", "input", "discrete",
@@ -124,6 +131,19 @@ def status_enum() -> list[str]:
     return lines + ["} ControllerStatus;", ""]
 
 
+def header_lines() -> list[str]:
+    """The extra lines of variables.h: the status enum, and the gain's range (the parameter
+    file's) and unit conversion that model.c checks and converts a k_i with."""
+    if not (K_I.lo_open and K_I.lo is not None and K_I.hi is not None):
+        raise ValueError(f"model.c checks k_i in (lo, hi]; the parameter file says "
+                         f"{K_I.range_text()}")
+    return status_enum() + [
+        f"#define K_I_LO_N_PER_MM {c_literal(K_I.lo)} /* exclusive */",
+        f"#define K_I_HI_N_PER_MM {c_literal(K_I.hi)}",
+        f'#define K_I_RANGE "{K_I.range_text()}"',
+        f"#define N_PER_MM {c_literal(N_PER_MM)} /* N/mm -> N/m (models.schema.N_PER_MM) */", ""]
+
+
 #: the controller as a C model: its sources, this table, its descriptions and build
 MODEL = CModel(
     identifier="Controller", source_dir=ROOT / "controller",
@@ -132,7 +152,7 @@ MODEL = CModel(
     variables=VARIABLES, default_step=lambda p: p.controller.sample_period,
     generators=tuple(Path(__file__).parent / f for f in ("variables.py", "describe.py",
                                                          "build.py")),
-    enums=status_enum,
+    enums=header_lines,
     log_categories=(("logEvents", "informational messages"),
                     ("logStatusWarning", "bad input, targets held"),
                     ("logStatusError", "refused calls and values")))

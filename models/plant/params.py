@@ -183,6 +183,12 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
 }
 
 
+def field(section: str, key: str) -> schema.Field:
+    """The field of ``[section] key`` of plant.toml: its unit (the factor to SI) and range."""
+    return schema.find_field({s: f for s, (_, f) in _SCHEMA.items()}, section, key,
+                             "plant.toml")
+
+
 def plant_params_from_dict(data: dict[str, Any], where: str = "<dict>") -> PlantParams:
     """Validate a parsed plant.toml (file units) into :class:`PlantParams`."""
     values = schema.parse_sections(data, {s: f for s, (_, f) in _SCHEMA.items()}, where)

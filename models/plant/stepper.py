@@ -37,7 +37,7 @@ from . import readouts as ro
 from .builder import build_plant, motor_torque_limit, set_external_wrench
 from .friction import GearFriction
 from .friction import configure as configure_friction
-from .params import PlantParams, load_plant_params
+from .params import PlantParams, field, load_plant_params
 from .sensor import SignalChain, calibration_matrix
 
 #: [rad] the start's static equilibrium is taken only within this of the assembly angles
@@ -85,8 +85,9 @@ class PlantStepper:
                                                 payload_mass=payload_mass, gravity=gravity,
                                                 offsets=offsets)
         self.dt = self.pp.solver.internal_step if internal_step is None else float(internal_step)
-        if not 1e-5 <= self.dt <= 0.02:
-            raise ValueError(f"internal_step = {self.dt:g} s is outside [1e-05, 0.02] s")
+        fld = field("solver", "internal_step_ms")  # the range of plant.toml's key
+        if not fld.lo <= self.dt / fld.factor <= fld.hi:
+            raise ValueError(f"internal_step = {self.dt:g} s is outside {fld.range_text()} ms")
         # the flexure lengths (FE plate: the modal coordinates) at the end of every sub-step,
         # for the sensor filter
         if self.h.plate.kind == "fe":
