@@ -1,4 +1,4 @@
-"""Command line of the co-simulation: ``cosim [run|list|build|study|export|animate|report]
+"""Command line of the co-simulation: ``cosim [run|list|build|study|export|animate|friction|report]
 ...`` (also ``python -m cosim``).
 
 With no arguments: the paper's set. Builds the FMUs that are missing or out of date, runs

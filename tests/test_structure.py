@@ -117,3 +117,14 @@ def test_cosim_is_its_subpackages_and_each_imports_only_lower_layers():
             if sub and sub != parts[1] and COSIM_LAYERS[sub] >= COSIM_LAYERS[parts[1]]:
                 up.setdefault(m, []).append(d)
     assert not up, up
+
+
+def test_the_fe_plates_online_parts_import_none_of_its_mesher_parts():
+    """The plant and its FMU load the FE plate without netgen: the online modules of
+    models.plant.plate_fe never import the offline ones (mesh, reduce, direct, cli)."""
+    offline = {f"models.plant.plate_fe.{m}" for m in ("mesh", "reduce", "direct", "cli")}
+    graph = _graph()
+    online = {m for m in graph if m.startswith("models.plant.plate_fe") and m not in offline}
+    assert "models.plant.plate_fe.body" in online
+    bad = {m: sorted(graph[m] & offline) for m in online if graph[m] & offline}
+    assert not bad, bad
