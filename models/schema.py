@@ -86,6 +86,19 @@ def in_file_unit(fld: Field, si_value: Any = REQUIRED) -> Field:
     return replace(fld, attr=fld.key, factor=1.0, default=default)
 
 
+def in_si(fld: Field, key: str) -> Field:
+    """``fld`` for a schema that takes the value in SI under another ``key`` (a study's
+    ``sample_period_s`` for the file's ``sample_period_ms``): the range converted, no default.
+
+    >>> in_si(number("sample_period_ms", "sample_period", 0.0, 1000.0, MS, True),
+    ...       "sample_period_s").range_text()
+    '(0, 1]'
+    """
+    lo = None if fld.lo is None else fld.lo * fld.factor
+    hi = None if fld.hi is None else fld.hi * fld.factor
+    return replace(fld, key=key, attr=key, factor=1.0, lo=lo, hi=hi, default=REQUIRED)
+
+
 def number(key: str, attr: str | None = None, lo: float | None = None, hi: float | None = None,
            factor: float = 1.0, lo_open: bool = False, default: Any = REQUIRED,
            doc: str = "") -> Field:

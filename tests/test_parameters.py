@@ -161,3 +161,14 @@ def test_the_plant_fmu_takes_its_parameters_ranges_from_the_files():
         assert v.start == pytest.approx(si / home.factor, rel=1e-15), v.name
         checked += 1
     assert checked >= 15
+
+
+def test_a_studys_controller_parameters_take_the_files_ranges_in_si():
+    from cosim.study.runners import CTRL_KEYS
+    from models.parameters import field
+
+    for key, file_key in (("sample_period_s", "sample_period_ms"),
+                          ("max_correction_m", "max_correction_mm")):
+        home, copy_ = field("controller", file_key), CTRL_KEYS[key][1]
+        assert (copy_.lo, copy_.hi, copy_.lo_open) == (home.lo * home.factor,
+                                                       home.hi * home.factor, home.lo_open)

@@ -141,11 +141,13 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
 SCENARIO_KEYS = ("k_i_n_per_mm", "payload_mass_kg", "coupling", "plant_step_ms", "feedback",
                  "integral", "integral_time_s", "feedback_on_s", "end_time_s", "sensor_noise",
                  "redundant", "plate")
-#: controller FMU parameters a cosim point may set: study key -> (FMU variable, field)
+#: controller FMU parameters a cosim point may set: study key -> (FMU variable, field), the
+#: range that of the parameter file (in SI, as the FMU takes it)
 CTRL_KEYS = {
-    "sample_period_s": ("sample_period", _n("sample_period_s", lo=0.0, hi=1.0, lo_open=True)),
-    "max_correction_m": ("max_correction",
-                         _n("max_correction_m", lo=0.0, hi=0.1, lo_open=True)),
+    "sample_period_s": ("sample_period", schema.in_si(
+        parameter_field("controller", "sample_period_ms"), "sample_period_s")),
+    "max_correction_m": ("max_correction", schema.in_si(
+        parameter_field("controller", "max_correction_mm"), "max_correction_m")),
 }
 
 
