@@ -23,8 +23,8 @@ DEFAULT_DESIGN = PARAMS / "plate.toml"
 BODIES = PARAMS / "plates"
 #: bump when the pipeline changes what a design produces (part of the cache key)
 PIPELINE_VERSION = "plate_fe-3"
-_MM = 1e-3
-_N_PER_MM = 1e3
+_MM = schema.MM
+_N_PER_MM = schema.N_PER_MM
 
 
 

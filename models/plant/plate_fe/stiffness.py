@@ -71,9 +71,10 @@ def report(red: ReducedPlate) -> str:
     lines.append("internal stiffness K_int [N/mm] (paper's channels f_i):")
     lines += ["  " + "  ".join(f"{x:9.1f}" for x in row)
               for row in internal_stiffness(red) / _N_PER_MM]
-    lines.append(f"equivalent springs [N/mm]: side axial {np.round(ms['side_axial'] / 1e3, 1)};"
+    lines.append(f"equivalent springs [N/mm]: side axial "
+                 f"{np.round(ms['side_axial'] / _N_PER_MM, 1)};"
                  f" hub-to-pad mount radial/tangential/vertical "
-                 f"{np.round(ms['mount_rtz'].mean(axis=0) / 1e3, 1)}")
+                 f"{np.round(ms['mount_rtz'].mean(axis=0) / _N_PER_MM, 1)}")
     for sig in SIGNALS:
         t = fig10_table(red, sig)
         ext = np.abs(t["external_relative"]).max(axis=0) * 100
