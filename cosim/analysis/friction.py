@@ -105,17 +105,17 @@ def fig13a_data(pp=None) -> dict:
         cols["static_level"].append(lev)
         cols["joints"].append(st.joint_angles())
 
-    k = sc.k_i_n_per_mm * N_PER_MM
+    k_i = sc.k_i_n_per_mm * N_PER_MM
     for n in range(round(sc.end_time_s / dt)):
         t = n * dt
         if n == 0:
             record(0.0)
-        st.set_targets(joint_targets(p, traj(t), st.internal_forces(), k, feedback=False,
+        st.set_targets(joint_targets(p, traj(t), st.internal_forces(), k_i, feedback=False,
                                      check_limits=False))
         st.step(dt)
         record(t + dt)
     out = {c: np.asarray(v) for c, v in cols.items()}
-    out["target_joints"] = joint_targets(p, np.array(sc.target), np.zeros(3), k,
+    out["target_joints"] = joint_targets(p, np.array(sc.target), np.zeros(3), k_i,
                                          feedback=False, check_limits=False)
     out["peak_torque"] = p.actuators.peak_torque
     return out

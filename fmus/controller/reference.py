@@ -48,7 +48,7 @@ def reference_input(p: Params) -> np.ndarray:
 
 def reference_result(p: Params, sig: np.ndarray) -> np.ndarray:
     """Joint targets, status and applied dP_i at each row time of ``sig`` (see module doc)."""
-    k = p.controller.k_i
+    k_i = p.controller.k_i
     out = np.zeros(len(sig), dtype=[("time", float), *((n, float) for n in JOINT_OUTPUTS),
                                     ("status", float)])
     out["time"] = sig["time"]
@@ -56,10 +56,10 @@ def reference_result(p: Params, sig: np.ndarray) -> np.ndarray:
         row = sig[max(i - 1, 0)]
         pose = [row[n] for n in POSE_INPUTS]
         f = np.array([row[n] for n in FORCE_INPUTS])
-        q = joint_targets(p, pose, f, k, max_correction=MAX_CORRECTION)
+        q = joint_targets(p, pose, f, k_i, max_correction=MAX_CORRECTION)
         for n, v in zip(JOINT_OUTPUTS, q, strict=True):
             out[n][i] = v
-        bounded = np.max(np.abs(f / k)) > MAX_CORRECTION
+        bounded = np.max(np.abs(f / k_i)) > MAX_CORRECTION
         out["status"][i] = STATUS_CODES["BOUNDED" if bounded else "OK"][0]
     return out
 
