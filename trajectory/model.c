@@ -7,7 +7,7 @@
  *                both ends); linear: blend = s; move_time = 0: P_ot = b from the start
  *   load         w(t) = load if t >= load_on_time - 1e-9, else 0
  *   feedback     t >= feedback_on_time - 1e-9
- * The same operations in the same order as cosim.scenario.quintic and the scenario's step
+ * The same operations in the same order as cosim.engine.scenario.quintic and the scenario's step
  * functions (numpy's float64, no fused multiply-add: -std=c99), so the values are equal to
  * the last bit. Bad parameters are refused by their setters; the outputs are always
  * finite. */
