@@ -27,8 +27,6 @@ _MM = schema.MM
 _N_PER_MM = schema.N_PER_MM
 
 
-
-
 @dataclass(frozen=True)
 class PlateDesign:
     """The plate design in SI units (see plate.toml for the meaning of every value)."""

@@ -143,4 +143,3 @@ def side_bar_response(d: PlateDesign, half_length: float = 25e-3) -> dict:
     return out
 
 
-

@@ -46,7 +46,6 @@ def _polygon_face(points, z: float):
     return w.Close().Face()
 
 
-
 def _rounded_polygon_face(poly: np.ndarray, r: float, z: float):
     """A convex polygon with every corner rounded by radius r (turtle-drawn, CCW)."""
     if r <= 0:
@@ -320,8 +319,6 @@ def _peak_rss_mb() -> float:
     import resource
 
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
 
 
 def draw_mesh(d: PlateDesign, path: str | Path, mesh=None, zoom_side: int = 0) -> Path:
