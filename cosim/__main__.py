@@ -1,4 +1,4 @@
-"""Command line of the co-simulation: ``cosim [run|list|build|study|export|animate|report]
+"""Command line of the co-simulation: ``cosim [run|list|build|study|export|animate|friction|report]
 ...`` (also ``python -m cosim``).
 
 With no arguments: the paper's set. Builds the FMUs that are missing or out of date, runs
@@ -20,10 +20,10 @@ PAPER_SET = ("fig13a", "fig13b", "fig13c", "fig13c_integral", "fig12", "payload"
 
 
 def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
-    from .master import CosimError
-    from .report import run_report
-    from .run import ensure_fmus, run_scenario
-    from .scenario import load_scenario
+    from .engine.master import CosimError
+    from .engine.run import ensure_fmus, run_scenario
+    from .engine.scenario import load_scenario
+    from .report.html import run_report
 
     scenarios = [v for n in names for v in load_scenario(n).variants()]  # all checked first
     fmus = ensure_fmus(fmi_version=fmi_version)
@@ -44,8 +44,8 @@ def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
 
 def _run_packages(packages, results: Path, progress: bool) -> None:
     """``run --ssp FILE``: run SSP packages in our master, write results/<system>_ssp/."""
-    from .report import run_report
-    from .run import run_package
+    from .engine.run import run_package
+    from .report.html import run_report
 
     for path in packages:
         r = run_package(path, results, progress)
@@ -56,8 +56,8 @@ def _run_packages(packages, results: Path, progress: bool) -> None:
 
 
 def _export(args) -> int:
-    from .export import export
-    from .scenario import load_scenario
+    from .engine.scenario import load_scenario
+    from .handoff.export import export
 
     sc = load_scenario(args.scenario)
     for path in export(sc, args.ssp, args.fmu, args.fmu_fmi):
@@ -67,11 +67,11 @@ def _export(args) -> int:
 
 def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
               animations: bool = True) -> Path:
-    from .master import CosimError
-    from .plots import plot_fig12, plot_fig13
-    from .report import index_page
-    from .scenario import load_scenario
-    from .summary import summary_text
+    from .engine.master import CosimError
+    from .engine.plots import plot_fig12, plot_fig13
+    from .engine.scenario import load_scenario
+    from .engine.summary import summary_text
+    from .report.html import index_page
 
     names = [v.name for n in PAPER_SET for v in load_scenario(n).variants()]
     try:
@@ -87,8 +87,8 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
     (results / "summary.txt").write_text(text)
     print(text)
     if animations:
-        from .animate import animate_runs
-        from .report import run_report
+        from .report.animate import animate_runs
+        from .report.html import run_report
 
         animate_runs([results / n for n in names], progress)
         for n in names:
@@ -99,7 +99,7 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
 
 def _study(args) -> int:
     """Run a study; a study with failed points ends with their table and exit code 1."""
-    from .study import load_study, read_points, run_study
+    from .study.study import load_study, read_points, run_study
 
     st = load_study(args.study)  # every point checked before anything runs
     out = args.results / "studies" / st.name
@@ -109,7 +109,7 @@ def _study(args) -> int:
     print(f"{res.computed} points run ({res.failed} failed), {res.finished} of {of} "
           f"finished -> {res.table}")
     _study_results(st, out)
-    from .report import study_report
+    from .report.html import study_report
 
     print(f"report: {study_report(out)}")
     failed = [r for r in read_points(st, out) if r["status"] != "ok"]
@@ -126,7 +126,7 @@ def _study_results(st, out: Path) -> None:
     """Print where the kind's results are, and the notes of a sensitivity analysis."""
     import json
 
-    from .study_plots import study_figures
+    from .study.plots import study_figures
 
     for f in study_figures(st, out):
         print(f)
@@ -144,7 +144,7 @@ def _store_warnings_as_lines():
     without the source line a warning shows by default."""
     import warnings
 
-    from .store import StoreWarning
+    from .study.store import StoreWarning
 
     default = warnings.showwarning
 
@@ -162,11 +162,11 @@ def _store_warnings_as_lines():
 
 
 def _report(path: str, results: Path, animate: bool, progress: bool) -> None:
-    from .report import report
+    from .report.html import report
 
     if animate:
-        from .animate import animate as make_gif
-        from .recorded import load_run, resolve_run
+        from .engine.recorded import load_run, resolve_run
+        from .report.animate import animate as make_gif
 
         try:
             run_dir = resolve_run(path, results)
@@ -177,9 +177,84 @@ def _report(path: str, results: Path, animate: bool, progress: bool) -> None:
     print(f"report: {report(path, results)}")
 
 
-def main(argv: list[str] | None = None) -> int:
+class _UsageError(Exception):
+    """A command line argparse accepts but the subcommand cannot run: ``cosim: error: ...``
+    and exit code 2, as argparse reports its own."""
+
+
+def _paper_set_cmd(args) -> int:
+    """No subcommand: the paper's set."""
+    paper_set(args.results, args.fmi, not args.no_progress, not args.no_animate)
+    return 0
+
+
+def _run_cmd(args) -> int:
+    if not args.scenarios and not args.ssp:
+        raise _UsageError("run: give scenario names or files, or --ssp FILE")
+    if args.scenarios:
+        _run(args.scenarios, args.results, args.fmi, not args.no_progress)
+    _run_packages(args.ssp, args.results, not args.no_progress)
+    return 0
+
+
+def _list_cmd(args) -> int:
+    from .engine.scenario import SCENARIOS, load_scenario
+    from .study.study import STUDIES, load_study
+
+    print("scenarios (cosim run NAME):")
+    for f in sorted(SCENARIOS.glob("*.toml")):
+        print(f"  {f.stem:18s} {load_scenario(f).description}")
+    print("studies (cosim study NAME):")
+    for f in sorted(STUDIES.glob("*.toml")):
+        print(f"  {f.stem:18s} {load_study(f).description}")
+    return 0
+
+
+def _build_cmd(args) -> int:
+    from fmus.__main__ import build
+
+    return build(args)
+
+
+def _study_cmd(args) -> int:
+    with _store_warnings_as_lines():
+        return _study(args)
+
+
+def _animate_cmd(args) -> int:
+    from .engine.recorded import resolve_run
+    from .report.animate import animate
+
+    run_dir = resolve_run(args.run, args.results)
+    for f in animate(run_dir, args.out, args.fps, args.dpi, not args.no_progress):
+        print(f"wrote {f} ({f.stat().st_size / 1e6:.2f} MB)")
+    if args.out is None:  # the default GIF: the run's report shows it
+        from .report.html import run_report
+
+        print(f"report: {run_report(run_dir)}")
+    return 0
+
+
+def _friction_cmd(args) -> int:
+    from .analysis.friction import make
+
+    out = args.results / "friction"
+    summary = make(out)
+    print(f"wrote {out}/drive.png, drive.csv, fig13a_friction.png, "
+          f"fig13a_friction.csv, summary.json")
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _report_cmd(args) -> int:
+    _report(args.path, args.results, args.animate, not args.no_progress)
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="cosim", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.set_defaults(func=_paper_set_cmd)
     ap.add_argument("--results", type=Path, default=Path("results"), help="output folder")
     ap.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="controller FMI version")
     ap.add_argument("--no-progress", action="store_true")
@@ -187,12 +262,14 @@ def main(argv: list[str] | None = None) -> int:
                     help="the paper's set without the animations (they take ~40 s)")
     sub = ap.add_subparsers(dest="cmd")
     r = sub.add_parser("run", help="run scenarios by name or path, or SSP packages (--ssp)")
+    r.set_defaults(func=_run_cmd)
     r.add_argument("scenarios", nargs="*")
     r.add_argument("--ssp", type=Path, action="append", default=[], metavar="FILE",
                    help="run an SSP package (cosim export --ssp) in our master with its "
                         "coupling and stop time; writes results/<system>_ssp/ (repeatable)")
     e = sub.add_parser("export", help="write a scenario's system as an SSP 1.0 package and/or "
                        "as one co-simulation FMU, for other tools")
+    e.set_defaults(func=_export)
     e.add_argument("scenario", help="a scenario of cosim/scenarios/ (not a family) or a file")
     e.add_argument("--ssp", type=Path, default=None, metavar="FILE",
                    help="SSP 1.0 package: the FMUs, their parameters, steps and connections")
@@ -200,12 +277,15 @@ def main(argv: list[str] | None = None) -> int:
                    help="one FMU (an FMU container) holding the whole closed loop")
     e.add_argument("--fmu-fmi", type=int, choices=(2, 3), default=2,
                    help="FMI version of the single FMU's interface (2)")
-    sub.add_parser("list", help="list the scenarios")
+    sub.add_parser("list", help="list the scenarios").set_defaults(func=_list_cmd)
     from fmus.__main__ import add_build_arguments
 
-    add_build_arguments(sub.add_parser("build", help="build the FMUs (when missing or out of "
-                                                     "date): the same as python -m fmus build"))
+    b = sub.add_parser("build", help="build the FMUs (when missing or out of date): the same as "
+                                     "python -m fmus build")
+    b.set_defaults(func=_build_cmd)
+    add_build_arguments(b)
     s = sub.add_parser("study", help="run a parameter study on Dask (by name or file)")
+    s.set_defaults(func=_study_cmd)
     s.add_argument("study", help="a study of cosim/studies/ (stability-map) or a study file")
     s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     s.add_argument("--connect-timeout", type=float, default=10.0,
@@ -215,6 +295,7 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--retry-failed", action="store_true",
                    help="run the points that failed before again (default: keep their record)")
     a = sub.add_parser("animate", help="animate a recorded run (GIF, and MP4 with ffmpeg)")
+    a.set_defaults(func=_animate_cmd)
     a.add_argument("run", help="run folder or run name (results/NAME)")
     a.add_argument("--out", type=Path, action="append", default=None,
                    help="output file, .gif or .mp4 (repeatable); default <run>/<name>.gif "
@@ -222,69 +303,32 @@ def main(argv: list[str] | None = None) -> int:
     a.add_argument("--fps", type=float, default=12.5, help="frames per second of run time")
     a.add_argument("--dpi", type=int, default=80)
     sub.add_parser("friction", help="what the gear friction does: one drive on its bench and "
-                   "Fig 13(a)'s hold, release and jam, in-process (results/friction/)")
+                   "Fig 13(a)'s hold, release and jam, in-process (results/friction/)"
+                   ).set_defaults(func=_friction_cmd)
     rp = sub.add_parser("report", help="(re)make the HTML report of a run or a study, or the "
                         "index of a folder of runs, from the recorded files")
+    rp.set_defaults(func=_report_cmd)
     rp.add_argument("path", help="run or study folder (or a run or study name)")
     rp.add_argument("--animate", action="store_true", help="animate a run first if it has no GIF")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = _parser()
     args = ap.parse_args(argv)
 
     from fmus.buildtools import BuildError
 
-    from .animate import AnimationError
-    from .export import ExportError
-    from .master import CosimError
-    from .scenario import SCENARIOS, ScenarioError, load_scenario
-    from .study import StudyError, StudyInterrupted
+    from .engine.master import CosimError
+    from .engine.scenario import ScenarioError
+    from .handoff.export import ExportError
+    from .report.animate import AnimationError
+    from .study.study import StudyError, StudyInterrupted
 
     try:
-        if args.cmd is None:
-            paper_set(args.results, args.fmi, not args.no_progress, not args.no_animate)
-        elif args.cmd == "run":
-            if not args.scenarios and not args.ssp:
-                ap.error("run: give scenario names or files, or --ssp FILE")
-            if args.scenarios:
-                _run(args.scenarios, args.results, args.fmi, not args.no_progress)
-            _run_packages(args.ssp, args.results, not args.no_progress)
-        elif args.cmd == "export":
-            return _export(args)
-        elif args.cmd == "list":
-            from .study import STUDIES, load_study
-
-            print("scenarios (cosim run NAME):")
-            for f in sorted(SCENARIOS.glob("*.toml")):
-                print(f"  {f.stem:18s} {load_scenario(f).description}")
-            print("studies (cosim study NAME):")
-            for f in sorted(STUDIES.glob("*.toml")):
-                print(f"  {f.stem:18s} {load_study(f).description}")
-        elif args.cmd == "build":
-            from fmus.__main__ import build
-
-            return build(args)
-        elif args.cmd == "study":
-            with _store_warnings_as_lines():
-                return _study(args)
-        elif args.cmd == "animate":
-            from .animate import animate
-            from .recorded import resolve_run
-
-            run_dir = resolve_run(args.run, args.results)
-            for f in animate(run_dir, args.out, args.fps, args.dpi, not args.no_progress):
-                print(f"wrote {f} ({f.stat().st_size / 1e6:.2f} MB)")
-            if args.out is None:  # the default GIF: the run's report shows it
-                from .report import run_report
-
-                print(f"report: {run_report(run_dir)}")
-        elif args.cmd == "friction":
-            from .friction_analysis import make
-
-            out = args.results / "friction"
-            summary = make(out)
-            print(f"wrote {out}/drive.png, drive.csv, fig13a_friction.png, "
-                  f"fig13a_friction.csv, summary.json")
-            print(json.dumps(summary, indent=2))
-        elif args.cmd == "report":
-            _report(args.path, args.results, args.animate, not args.no_progress)
+        return args.func(args)
+    except _UsageError as exc:
+        ap.error(str(exc))
     except (ScenarioError, StudyError, CosimError, AnimationError, ExportError, BuildError,
             FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -295,7 +339,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    return 0
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """One FMU instance (FMI 2 or 3 co-simulation) through fmpy's low-level API: the one FMU slave
-class of the project, for the master (:mod:`cosim.master`), the tests and the benchmarks.
+class of the project, for the master (:mod:`cosim.engine.master`), the tests and the benchmarks.
 
 Value references are resolved by name once; every FMI call returns its status (an error
 status is caught from fmpy's :class:`~fmpy.fmi1.FMICallException`, not raised), and the

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from fmpy.util import read_csv
 
-from cosim.inprocess import run_inprocess
-from cosim.master import CosimError
-from cosim.run import ensure_fmus, run_scenario
-from cosim.scenario import load_scenario, scenario_from_dict
-from cosim.summary import fig12_classes
+from cosim.engine.inprocess import run_inprocess
+from cosim.engine.master import CosimError
+from cosim.engine.run import ensure_fmus, run_scenario
+from cosim.engine.scenario import load_scenario, scenario_from_dict
+from cosim.engine.summary import fig12_classes
 from models.loop import worst_class
 from models.parameters import load_params
 from models.plant import internal_stiffness
@@ -158,7 +158,7 @@ def test_same_result_in_process_and_through_the_fmus(fmus, tmp_path):
 
 
 def test_a_plant_failure_stops_with_the_time_and_keeps_the_record(fmus, tmp_path):
-    sc = scenario_from_dict({"name": "fault", "controller": {"k_internal_n_per_mm": 15.0},
+    sc = scenario_from_dict({"name": "fault", "controller": {"k_i_n_per_mm": 15.0},
                              "motion": {"end_time_s": 1.0, "move_time_s": 0.0},
                              "disturbance": {"wrench": [0, 0, -1e7, 0, 0, 0],
                                              "wrench_on_s": 0.3}})
@@ -184,8 +184,8 @@ def test_a_failing_set_mid_run_is_named_and_the_record_written(fmus, tmp_path, m
     there naming component, variable, time and FMI function, and writes what it recorded."""
     import json
 
-    import cosim.run as run
-    from cosim.master import Component, Connection
+    import cosim.engine.run as run
+    from cosim.engine.master import Component, Connection
     from fmus.trajectory.variables import parameters
 
     real = run.system

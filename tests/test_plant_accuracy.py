@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.inprocess import deviations, on_the_grid, run_inprocess, standing_force
-from cosim.scenario import load_scenario
+from cosim.engine.inprocess import deviations, on_the_grid, run_inprocess, standing_force
+from cosim.engine.scenario import load_scenario
 from models.plant.params import load_plant_params
 
 REFERENCE = Path(__file__).with_name("data") / "plant_reference.npz"

@@ -1,5 +1,5 @@
 """Stability map of a study: the class of every point over two grid axes, with the boundary
-that :mod:`cosim.analysis` predicts from the plant's identified response drawn over it."""
+that :mod:`cosim.analysis.stability` predicts from the plant's identified response drawn over it."""
 
 from __future__ import annotations
 
@@ -37,13 +37,12 @@ def predicted_classes(xs, ys, fun) -> np.ndarray:
 _UNITS = (("_n_per_mm", "N/mm"), ("_nm_per_rad", "N m/rad"), ("_nms_per_rad", "N m s/rad"),
           ("_ns_per_mm", "N s/mm"), ("_mm", "mm"), ("_ms", "ms"), ("_deg", "deg"),
           ("_kg", "kg"), ("_hz", "Hz"), ("_n", "N"), ("_m", "m"), ("_s", "s"))
-_NAMES = {"k_internal": "internal stiffness $k_i$", "slit_stiffness": "slit stiffness",
+_NAMES = {"k_i": "gain $k_i$", "slit_stiffness": "slit stiffness",
           "k_side": "effective side stiffness $k_s$", "web_thickness": "web thickness"}
 
 
 def quantity_label(key: str) -> str:
-    """Axis label of a parameter key: ``k_internal_n_per_mm`` -> ``internal stiffness k_i
-    [N/mm]``."""
+    """Axis label of a parameter key: ``k_i_n_per_mm`` -> ``gain k_i [N/mm]``."""
     for suffix, unit in _UNITS:
         if key.endswith(suffix):
             base = key[: -len(suffix)]
@@ -140,19 +139,19 @@ def _draw_predicted(ax, predicted, x_lo, x_hi, ys, logx) -> list[tuple[str, str]
 
 
 def predicted_by_analysis(x: str, y: str):
-    """``predicted(x, y)`` from :mod:`cosim.analysis` when the axes are k_i and the slit
+    """``predicted(x, y)`` from :mod:`cosim.analysis.stability` when the axes are k_i and the slit
     stiffness (either order); None otherwise."""
     import functools
 
-    from .analysis import identify, predict_class
+    from ..analysis.stability import identify, predict_class
 
-    axes = {"k_internal_n_per_mm", "slit_stiffness_n_per_mm"}
+    axes = {"k_i_n_per_mm", "slit_stiffness_n_per_mm"}
     if {x, y} != axes:
         return None
     ident = functools.lru_cache(None)(identify)
 
     def fun(xv, yv):
-        k, slit = (xv, yv) if x == "k_internal_n_per_mm" else (yv, xv)
+        k, slit = (xv, yv) if x == "k_i_n_per_mm" else (yv, xv)
         return predict_class(ident(float(slit)), float(k) * N_PER_MM)
 
     return fun
@@ -177,7 +176,7 @@ def adaptive_map(study: Study, out_dir, predicted=None, path: Path | None = None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import study_adaptive as ad
+    from . import adaptive as ad
 
     spec, recs = study.spec, read_points(study, out_dir)
     x, y = spec["x"], spec["y"]
@@ -210,7 +209,7 @@ def adaptive_map(study: Study, out_dir, predicted=None, path: Path | None = None
 def _draw_samples(ax, spec: dict, recs: list[dict]) -> None:
     from matplotlib.tri import Triangulation
 
-    from . import study_adaptive as ad
+    from . import adaptive as ad
 
     if not recs:
         return
@@ -290,7 +289,7 @@ def _index_bars(ax, rows: list[dict], kind: str, params: list[str]) -> None:
 def study_figures(study: Study, out_dir) -> list[Path]:
     """The figures of a finished study: a grid's stability map (two axes), an adaptive
     study's map and boundary, a sensitivity study's indices; with the boundary predicted by
-    :mod:`cosim.analysis` where the axes are k_i and the slit stiffness."""
+    :mod:`cosim.analysis.stability` where the axes are k_i and the slit stiffness."""
     import json
 
     out = Path(out_dir)

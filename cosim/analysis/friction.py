@@ -1,7 +1,7 @@
 """What the gear friction does: one drive on its bench, and Fig 13(a) (``cosim friction``).
 
 Two simulations, in-process (the plant's own stepper, the controller's law in Python as in
-:mod:`cosim.inprocess`), written to ``results/friction/``:
+:mod:`cosim.engine.inprocess`), written to ``results/friction/``:
 
 * ``drive.png`` / ``drive.csv``: one gearhead (models.plant.drive_bench): the motor torque
   against the output torque driving forward and backward at 1 rad/s, the friction torque
@@ -31,7 +31,7 @@ from models.plant.stepper import PlantStepper
 from models.schema import N_PER_MM
 from models.signals import JOINTS
 
-from .scenario import load_scenario, quintic
+from ..engine.scenario import load_scenario, quintic
 
 RELEASE_DEG = 5.0  # the criterion's band around the start tilt
 
@@ -105,17 +105,17 @@ def fig13a_data(pp=None) -> dict:
         cols["static_level"].append(lev)
         cols["joints"].append(st.joint_angles())
 
-    k = sc.k_internal_n_per_mm * N_PER_MM
+    k_i = sc.k_i_n_per_mm * N_PER_MM
     for n in range(round(sc.end_time_s / dt)):
         t = n * dt
         if n == 0:
             record(0.0)
-        st.set_targets(joint_targets(p, traj(t), st.internal_forces(), k, feedback=False,
+        st.set_targets(joint_targets(p, traj(t), st.internal_forces(), k_i, feedback=False,
                                      check_limits=False))
         st.step(dt)
         record(t + dt)
     out = {c: np.asarray(v) for c, v in cols.items()}
-    out["target_joints"] = joint_targets(p, np.array(sc.target), np.zeros(3), k,
+    out["target_joints"] = joint_targets(p, np.array(sc.target), np.zeros(3), k_i,
                                          feedback=False, check_limits=False)
     out["peak_torque"] = p.actuators.peak_torque
     return out

@@ -25,6 +25,7 @@ import numpy as np
 
 from models import schema
 from models.loop import NO_DISTURBANCE, response_classes, worst_class
+from models.parameters import field as parameter_field
 from models.signals import INTERNAL
 
 
@@ -82,8 +83,8 @@ def runner(name: str) -> Runner:
 
 @lru_cache(maxsize=1)
 def _builtin() -> dict[str, Runner]:
-    return {"loop-model": Runner("loop-model", "cosim.runners:run_loop_point", _LOOP_FIELDS),
-            "cosim": Runner("cosim", "cosim.runners:run_cosim_point", _cosim_fields(), True)}
+    return {"loop-model": Runner("loop-model", "cosim.study.runners:run_loop_point", _LOOP_FIELDS),
+            "cosim": Runner("cosim", "cosim.study.runners:run_cosim_point", _cosim_fields(), True)}
 
 
 # ---------------------------------------------------------------------------------------
@@ -92,7 +93,7 @@ def _builtin() -> dict[str, Runner]:
 
 _n = schema.number
 _LOOP_FIELDS = (
-    _n("k_internal_n_per_mm", lo=0.0, hi=1e6, lo_open=True),
+    schema.in_file_unit(parameter_field("controller", "k_i_n_per_mm")),
     _n("k_side_n_per_mm", lo=0.0, hi=1e6, lo_open=True),
     _n("sample_period_s", lo=0.0, hi=10.0, lo_open=True),
     _n("servo_tau_s", lo=0.0, hi=10.0, lo_open=True, default=None),
@@ -105,7 +106,7 @@ _LOOP_FIELDS = (
 def run_loop_point(params: dict) -> tuple[dict, dict]:
     """The linear loop model of :mod:`models.loop` at one point (cheap; the predicted map).
 
-    Parameters: k_internal_n_per_mm, k_side_n_per_mm (side stiffness of the effective
+    Parameters: k_i_n_per_mm, k_side_n_per_mm (side stiffness of the effective
     internal stiffness k_s N N^T, equilateral plate), sample_period_s, servo_tau_s,
     delay (0/1), integral_gain (default 0), samples (default 150).
     """
@@ -115,7 +116,7 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
     nn = np.array([[2, 0.5, 0.5], [0.5, 2, 0.5], [0.5, 0.5, 2]])
     k_e = v["k_side_n_per_mm"] * schema.N_PER_MM * nn
     period = v["sample_period_s"]
-    loop = closed_loop(k_e, v["k_internal_n_per_mm"] * schema.N_PER_MM, period,
+    loop = closed_loop(k_e, v["k_i_n_per_mm"] * schema.N_PER_MM, period,
                        tau=v["servo_tau_s"], delay=v["delay"], integral_gain=v["integral_gain"])
     n = v["samples"]
     f = loop.response(np.array([1.0, 0.0, 0.0]), n)
@@ -137,14 +138,16 @@ def run_loop_point(params: dict) -> tuple[dict, dict]:
 # ---------------------------------------------------------------------------------------
 
 #: scenario fields a cosim point may override
-SCENARIO_KEYS = ("k_internal_n_per_mm", "payload_mass_kg", "coupling", "plant_step_ms", "feedback",
+SCENARIO_KEYS = ("k_i_n_per_mm", "payload_mass_kg", "coupling", "plant_step_ms", "feedback",
                  "integral", "integral_time_s", "feedback_on_s", "end_time_s", "sensor_noise",
                  "redundant", "plate")
-#: controller FMU parameters a cosim point may set: study key -> (FMU variable, field)
+#: controller FMU parameters a cosim point may set: study key -> (FMU variable, field), the
+#: range that of the parameter file (in SI, as the FMU takes it)
 CTRL_KEYS = {
-    "sample_period_s": ("sample_period", _n("sample_period_s", lo=0.0, hi=1.0, lo_open=True)),
-    "max_correction_m": ("max_correction",
-                         _n("max_correction_m", lo=0.0, hi=0.1, lo_open=True)),
+    "sample_period_s": ("sample_period", schema.in_si(
+        parameter_field("controller", "sample_period_ms"), "sample_period_s")),
+    "max_correction_m": ("max_correction", schema.in_si(
+        parameter_field("controller", "max_correction_mm"), "max_correction_m")),
 }
 
 
@@ -152,10 +155,10 @@ def _cosim_fields() -> tuple[schema.Field, ...]:
     from fmus.plant.variables import study_fields
     from models.parameters import load_params
 
-    from .scenario import K_INTERNAL, scenario_schema
+    from ..engine.scenario import K_I, scenario_schema
 
     scen = {f.key: f for fields in scenario_schema(load_params()).values() for f in fields}
-    scen[K_INTERNAL.key] = K_INTERNAL  # one value per point (families are scenarios' own)
+    scen[K_I.key] = K_I  # one value per point (families are scenarios' own)
     out = [schema.custom("scenario", _known_scenario, default="fig12")]
     out += [dataclasses.replace(scen[k], default=None) for k in SCENARIO_KEYS]
     out += list(study_fields())
@@ -164,7 +167,7 @@ def _cosim_fields() -> tuple[schema.Field, ...]:
 
 
 def _known_scenario(name: str, value):
-    from .scenario import ScenarioError, load_scenario
+    from ..engine.scenario import ScenarioError, load_scenario
 
     if not isinstance(value, str):
         raise StudyError(f"{name} = {value!r} must be a scenario name or file")
@@ -177,7 +180,7 @@ def _known_scenario(name: str, value):
 
 def _cosim_scenario(params: dict, where: str):
     """The point's scenario (checked as a whole: steps, times, reachable trajectory)."""
-    from .scenario import ScenarioError, load_scenario, scenario_with
+    from ..engine.scenario import ScenarioError, load_scenario, scenario_with
 
     sc = load_scenario(params.get("scenario", "fig12")).variants()[0]
     try:
@@ -235,8 +238,8 @@ def run_cosim_point(params: dict, fmus: dict | None = None) -> tuple[dict, dict]
     """
     from fmus.plant.variables import study_parameters
 
-    from .master import Master
-    from .run import RECORD, ensure_fmus, system
+    from ..engine.master import Master
+    from ..engine.run import RECORD, ensure_fmus, system
 
     runner("cosim").check(params, "cosim point")
     sc = _cosim_scenario(params, "cosim point")
@@ -283,7 +286,7 @@ def point_metrics(sc, res) -> dict:
     (``steady_internal_force_n``, the settled value)."""
     from models.parameters import load_params
 
-    from .run import metrics
+    from ..engine.run import metrics
 
     peak_torque = load_params().actuators.peak_torque
     base = metrics(sc, res, peak_torque)
