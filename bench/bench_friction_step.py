@@ -2,7 +2,7 @@
 
     python bench/bench_friction_step.py [--steps 4 2 1 0.5 0.25]
 
-Runs fig13b and fig13c in-process (cosim.inprocess, the friction plant) at each internal step
+Runs fig13b and fig13c in-process (cosim.engine.inprocess, the friction plant) at each internal step
 [ms] and prints, against the finest step: the standing internal force (rms |f_i| over 3-6 s)
 and its difference, the rms difference of the internal forces over the run in % of the
 finest standing force, and the largest pose differences. Where a gearhead sticks depends on
@@ -15,13 +15,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
 
 
 def main() -> int:
@@ -29,10 +24,8 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=float, nargs="+", default=[4.0, 2.0, 1.0, 0.5, 0.25])
     args = ap.parse_args()
-    from test_plant_accuracy import deviations, on_the_grid
-
-    from cosim.inprocess import run_inprocess
-    from cosim.scenario import load_scenario
+    from cosim.engine.inprocess import deviations, on_the_grid, run_inprocess
+    from cosim.engine.scenario import load_scenario
 
     steps = sorted(args.steps, reverse=True)
     for name in ("fig13b", "fig13c"):

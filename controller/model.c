@@ -15,7 +15,6 @@
  * Bad input (non-finite, unreachable, joint limit, singular) holds the last valid targets
  * and reports a warning naming the input; the outputs never become NaN. */
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -24,7 +23,6 @@
 #define PI 3.14159265358979323846
 #define MSG_LEN 512
 
-static const char *const NAMES[] = VARIABLE_NAMES;
 static const char *const JOINTS[N_JOINTS] = {"theta_11", "theta_12", "theta_21", "theta_22",
                                              "theta_31", "theta_32", "phi_1", "phi_2", "phi_3"};
 static const double SIDE[2] = {-1.0, 1.0};           /* motor j at u = SIDE[j] d */
@@ -35,20 +33,6 @@ typedef char check_force_vrs[(vr_f_i3 - vr_f_i1 == 2) ? 1 : -1];
 typedef char check_joint_vrs[(vr_phi_3_target - vr_theta_11_target == 8) ? 1 : -1];
 typedef char check_dpi_vrs[(vr_dP_i3 - vr_dP_i1 == 2) ? 1 : -1];
 typedef char check_k_vrs[(vr_k_i3_n_per_mm - vr_k_i1_n_per_mm == 2) ? 1 : -1];
-
-void model_log(const Logger *log, MStatus status, const char *fmt, ...) {
-    char buf[MSG_LEN];
-    va_list ap;
-    if (!log || !log->fn) return;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    log->fn(log->ctx, status, buf);
-}
-
-const char *model_variable_name(unsigned vr) {
-    return vr < N_VARIABLES ? NAMES[vr] : "?";
-}
 
 void model_defaults(ModelData *m) {
     memset(m, 0, sizeof *m);
@@ -65,9 +49,9 @@ void model_defaults(ModelData *m) {
     m->motor2_max = START_motor2_max;
     m->swing_min = START_swing_min;
     m->swing_max = START_swing_max;
-    m->k_n_per_mm[0] = START_k_i1_n_per_mm;
-    m->k_n_per_mm[1] = START_k_i2_n_per_mm;
-    m->k_n_per_mm[2] = START_k_i3_n_per_mm;
+    m->k_i_n_per_mm[0] = START_k_i1_n_per_mm;
+    m->k_i_n_per_mm[1] = START_k_i2_n_per_mm;
+    m->k_i_n_per_mm[2] = START_k_i3_n_per_mm;
     m->feedback = START_feedback;
     m->redundant = START_redundant;
     m->integral = START_integral;
@@ -237,14 +221,14 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
         if (!isfinite(x)) {
             m->status = ST_HELD_NONFINITE;
             model_log(log, M_WARNING, "input %s = %g is not finite; holding the last valid "
-                      "joint targets", NAMES[vr_x_target + i], x);
+                      "joint targets", model_variable_name(vr_x_target + i), x);
             return M_WARNING;
         }
     }
     if (m->feedback) {
         double peak = 0.0;
         for (i = 0; i < N_LEGS; i++) {
-            u[i] = m->f[i] / (m->k_n_per_mm[i] * 1e3);
+            u[i] = m->f[i] / (m->k_i_n_per_mm[i] * N_PER_MM);
             if (m->integral) zc[i] = m->z[i] + m->sample_period * u[i] / m->integral_time;
             d[i] = u[i] + zc[i];
             peak = fmax(peak, fabs(d[i]));
@@ -313,15 +297,6 @@ MStatus model_initialize(ModelData *m, double t, const Logger *log) {
 
 /* ---- accessors: one switch per type, unknown references are errors ----------------- */
 
-static MStatus unexpected(unsigned vr, const char *type, const Logger *log) {
-    if (vr < N_VARIABLES)
-        model_log(log, M_ERROR, "variable %s (value reference %u) is not of type %s",
-                  NAMES[vr], vr, type);
-    else
-        model_log(log, M_ERROR, "Unexpected value reference: %u", vr);
-    return M_ERROR;
-}
-
 MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Logger *log) {
     switch (vr) {
     case vr_x_target: case vr_y_target: case vr_z_target:
@@ -334,7 +309,7 @@ MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Log
         *value = m->q[vr - vr_theta_11_target]; return M_OK;
     case vr_dP_i1: case vr_dP_i2: case vr_dP_i3: *value = m->dpi[vr - vr_dP_i1]; return M_OK;
     case vr_k_i1_n_per_mm: case vr_k_i2_n_per_mm: case vr_k_i3_n_per_mm:
-        *value = m->k_n_per_mm[vr - vr_k_i1_n_per_mm]; return M_OK;
+        *value = m->k_i_n_per_mm[vr - vr_k_i1_n_per_mm]; return M_OK;
     case vr_integral_time: *value = m->integral_time; return M_OK;
     case vr_max_correction: *value = m->max_correction; return M_OK;
     case vr_sample_period: *value = m->sample_period; return M_OK;
@@ -350,14 +325,14 @@ MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Log
     case vr_motor2_max: *value = m->motor2_max; return M_OK;
     case vr_swing_min: *value = m->swing_min; return M_OK;
     case vr_swing_max: *value = m->swing_max; return M_OK;
-    default: return unexpected(vr, "Real", log);
+    default: return model_unexpected(vr, "Real", log);
     }
 }
 
 MStatus model_get_integer(const ModelData *m, unsigned vr, int *value, const Logger *log) {
     switch (vr) {
     case vr_status: *value = m->status; return M_OK;
-    default: return unexpected(vr, "Integer", log);
+    default: return model_unexpected(vr, "Integer", log);
     }
 }
 
@@ -367,36 +342,19 @@ MStatus model_get_boolean(const ModelData *m, unsigned vr, int *value, const Log
     case vr_feedback: *value = m->feedback; return M_OK;
     case vr_redundant: *value = m->redundant; return M_OK;
     case vr_integral: *value = m->integral; return M_OK;
-    default: return unexpected(vr, "Boolean", log);
+    default: return model_unexpected(vr, "Boolean", log);
     }
-}
-
-static MStatus refuse(unsigned vr, double value, const char *allowed, double keep,
-                      const Logger *log) {
-    model_log(log, M_ERROR, "%s = %g is not allowed: %s; keeping %g", NAMES[vr], value,
-              allowed, keep);
-    return M_ERROR;
 }
 
 /* Store a fixed parameter: refused after initialization and when outside its range. */
 static MStatus set_fixed(double *slot, unsigned vr, double value, int positive, int initialized,
                          const Logger *log) {
-    if (initialized) {
-        model_log(log, M_ERROR, "%s is a fixed parameter: set it before "
-                  "ExitInitializationMode", NAMES[vr]);
-        return M_ERROR;
-    }
+    if (initialized) return model_locked(vr, log);
     if (!isfinite(value) || (positive && !(value > 0.0)))
-        return refuse(vr, value, positive ? "it must be positive and finite" :
-                      "it must be finite", *slot, log);
+        return model_refuse(vr, value, positive ? "it must be positive and finite" :
+                            "it must be finite", *slot, log);
     *slot = value;
     return M_OK;
-}
-
-static MStatus not_settable(unsigned vr, const Logger *log) {
-    model_log(log, M_ERROR, "variable %s (value reference %u) is an output or the time; it "
-              "cannot be set", NAMES[vr], vr);
-    return M_ERROR;
 }
 
 MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
@@ -407,20 +365,20 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
         m->pose[vr - vr_x_target] = value; return M_OK;  /* checked at the sample */
     case vr_f_i1: case vr_f_i2: case vr_f_i3: m->f[vr - vr_f_i1] = value; return M_OK;
     case vr_k_i1_n_per_mm: case vr_k_i2_n_per_mm: case vr_k_i3_n_per_mm: {
-        double *k = &m->k_n_per_mm[vr - vr_k_i1_n_per_mm];
-        if (!(value > 0.0 && isfinite(value)))
-            return refuse(vr, value, "it must be positive and finite [N/mm]", *k, log);
+        double *k = &m->k_i_n_per_mm[vr - vr_k_i1_n_per_mm];
+        if (!(value > K_I_LO_N_PER_MM && value <= K_I_HI_N_PER_MM))  /* NaN fails too */
+            return model_refuse(vr, value, "it must be in " K_I_RANGE " [N/mm]", *k, log);
         *k = value; return M_OK;
     }
     case vr_integral_time:
         if (!(value > 0.0 && isfinite(value)))
-            return refuse(vr, value, "it must be positive and finite [s]", m->integral_time,
-                          log);
+            return model_refuse(vr, value, "it must be positive and finite [s]",
+                                m->integral_time, log);
         m->integral_time = value; return M_OK;
     case vr_max_correction:
         if (!(value > 0.0))
-            return refuse(vr, value, "it must be positive [m] (inf: no bound)",
-                          m->max_correction, log);
+            return model_refuse(vr, value, "it must be positive [m] (inf: no bound)",
+                                m->max_correction, log);
         m->max_correction = value; return M_OK;
     case vr_sample_period: return set_fixed(&m->sample_period, vr, value, 1, initialized, log);
     case vr_base_inradius: return set_fixed(&m->base_inradius, vr, value, 1, initialized, log);
@@ -442,8 +400,8 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
     case vr_theta_22_target: case vr_theta_31_target: case vr_theta_32_target:
     case vr_phi_1_target: case vr_phi_2_target: case vr_phi_3_target:
     case vr_dP_i1: case vr_dP_i2: case vr_dP_i3:
-        return not_settable(vr, log);
-    default: return unexpected(vr, "Real", log);
+        return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Real", log);
     }
 }
 
@@ -451,8 +409,8 @@ MStatus model_set_integer(ModelData *m, unsigned vr, int value, int initialized,
                           const Logger *log) {
     (void)m; (void)value; (void)initialized;
     switch (vr) {
-    case vr_status: return not_settable(vr, log);
-    default: return unexpected(vr, "Integer", log);
+    case vr_status: return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Integer", log);
     }
 }
 
@@ -465,7 +423,7 @@ MStatus model_set_boolean(ModelData *m, unsigned vr, int value, int initialized,
     case vr_redundant: m->redundant = value != 0; return M_OK;
     case vr_integral: m->integral = value != 0; if (!m->integral) memset(m->z, 0, sizeof m->z);
         return M_OK;
-    case vr_swings_driven: return not_settable(vr, log);
-    default: return unexpected(vr, "Boolean", log);
+    case vr_swings_driven: return model_not_settable(vr, log);
+    default: return model_unexpected(vr, "Boolean", log);
     }
 }

@@ -15,14 +15,15 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmus.controller.build import CFLAGS, compiler, ensure_controller_fmus
-from fmus.controller.variables import (
+from controller.build import ensure_controller_fmus
+from controller.variables import (
     FORCE_INPUTS,
     JOINT_OUTPUTS,
     POSE_INPUTS,
     VARIABLES,
     start_values,
 )
+from fmus.buildtools import CFLAGS, compiler
 from fmus.slave import OK, FMUSlave
 from models.control import joint_targets
 from models.geometry import nominal_pose
@@ -39,7 +40,7 @@ def fmus():
 
 
 def ref(pose, f, **kw):
-    return joint_targets(P, pose, f, P.controller.k_internal, **kw)
+    return joint_targets(P, pose, f, P.controller.k_i, **kw)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -110,7 +111,7 @@ def test_source_fmu_builds_with_fmpy_and_matches(fmus, version, tmp_path):
     from fmpy.build import build_platform_binary
     from fmpy.util import read_csv
 
-    from fmus.controller.reference import INPUT_CSV, REF_CSV, STOP_TIME
+    from controller.reference import INPUT_CSV, REF_CSV, STOP_TIME
 
     with zipfile.ZipFile(fmus[version]) as z:
         z.extractall(tmp_path / "fmu")
@@ -157,7 +158,7 @@ def test_sample_and_hold_with_5_ms_steps(fmus, version, start):
 def test_long_step_applies_every_crossed_instant(fmus, version):
     """With the integral term each crossed sample instant integrates once."""
     f = np.array([2.0, 0.0, 0.0])
-    u = f[0] / P.controller.k_internal
+    u = f[0] / P.controller.k_i
     t_i = 0.1
     with FMUSlave(fmus[version]) as c:
         assert c.initialize(integral=True, integral_time=t_i, max_correction=1.0) == OK
@@ -220,7 +221,7 @@ def test_ensure_builds_once_and_rebuilds_on_change(tmp_path):
     assert {k: p.stat().st_mtime_ns for k, p in again.items()} == mtimes
     params = tmp_path / "other.toml"
     params.write_text(DEFAULT_PARAMS.read_text().replace(
-        "k_internal_n_per_mm = 15.0", "k_internal_n_per_mm = 7.5"))
+        "k_i_n_per_mm = 15.0", "k_i_n_per_mm = 7.5"))
     changed = ensure_controller_fmus(tmp_path, params_path=params)
     md = read_model_description(str(changed["fmi3"]))
     assert md.guid != guid  # the instantiation token follows the hash
@@ -236,7 +237,8 @@ def test_python_m_fmus_build(tmp_path):
     assert res.returncode == 0, res.stderr
     paths = [Path(line) for line in res.stdout.split()]
     assert [p.name for p in paths] == ["Controller_fmi2.fmu", "Controller_fmi3.fmu",
-                                       "Trajectory_fmi2.fmu", "Trajectory_fmi3.fmu"]
+                                       "Trajectory_fmi2.fmu", "Trajectory_fmi3.fmu",
+                                       "MultiRate.so"]
     assert all(p.exists() for p in paths)
 
 

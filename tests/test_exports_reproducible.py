@@ -13,7 +13,7 @@ import sys
 import zipfile
 from pathlib import Path
 
-from fmus.buildtools import ROOT
+ROOT = Path(__file__).resolve().parents[1]  # the checkout
 
 
 def _clone(dest: Path) -> Path:

@@ -23,10 +23,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_handoff import ecos, fmi_sim, read_ecos_csv
+from test_handoff import read_ecos_csv
 
-from cosim.run import RECORD, ensure_fmus, run_scenario
-from cosim.scenario import load_scenario
+from cosim.engine.run import RECORD, ensure_fmus, run_scenario
+from cosim.engine.scenario import load_scenario
+from fmus.hosts import ecos, fmi_sim
 from models.signals import INTERNAL
 
 FORCES = [f"plant.{n}" for n in INTERNAL]
@@ -88,7 +89,7 @@ def without_python(cmd: list[str], cwd: Path, timeout: float = 600):
 def test_fmi_sim_without_python_runs_the_single_fmu_of_fig13c_as_fmpy(fmus, tmp_path):
     from fmpy import simulate_fmu
 
-    from cosim.export import export_fmu
+    from cosim.handoff.export import export_fmu
 
     exe = fmi_sim()
     if exe is None:
@@ -120,7 +121,7 @@ def test_fmi_sim_without_python_runs_the_single_fmu_of_fig13c_as_fmpy(fmus, tmp_
 
 
 def test_ecos_without_python_runs_the_jacobi_package_of_fig13c_as_cosim_run(fmus, tmp_path):
-    from cosim.export import export_ssp
+    from cosim.handoff.export import export_ssp
 
     exe = ecos(tmp_path)
     if exe is None:
@@ -217,7 +218,7 @@ def test_fmpy_of_another_python_runs_the_single_fmu_and_the_plant_as_this_one(fm
 
     from fmpy import simulate_fmu
 
-    from cosim.export import export_fmu
+    from cosim.handoff.export import export_fmu
     from models.signals import JOINTS, POSE
 
     sc = dataclasses.replace(load_scenario("fig13c"), end_time_s=0.4, move_time_s=0.4)
@@ -250,7 +251,7 @@ def test_the_slim_plant_on_a_host_without_its_python_says_what_is_missing(tmp_pa
     missing and what to do, instead of running on with the plant's variables 0.0."""
     import re
 
-    from cosim.export import export_ssp
+    from cosim.handoff.export import export_ssp
 
     slim = ensure_fmus()
     bare = {"PATH": "/usr/bin:/bin", "HOME": str(Path.home())}

@@ -19,7 +19,6 @@ from pathlib import Path
 
 from ...buildtools import (
     DEFAULT_OUT,
-    ROOT,
     compile_shared,
     compiler,
     ensure_fresh,
@@ -47,7 +46,7 @@ def source_hash(fmi_version: int = 2) -> str:
     from .runtime import runtime_key
 
     extra = f"standalone {slim.source_hash(fmi_version)} {runtime_key()} {compiler()}"
-    return files_hash(_sources(fmi_version), extra=extra, root=ROOT)
+    return files_hash(_sources(fmi_version), extra=extra, root=slim.SOURCE_ROOT)
 
 
 def ensure_standalone_plant_fmu(out_dir: str | Path | None = None, force: bool = False,
