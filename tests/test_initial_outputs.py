@@ -1,6 +1,8 @@
 """Outputs in Initialization Mode (FMI lets a host read the initial unknowns there): the C
 FMUs give the values ExitInitializationMode will give, from the parameters and inputs set so
-far, not 0.0. (The plant's: tests/test_plant_standalone.py.)"""
+far, not 0.0. (The plant's outputs there are still 0.0: made right, they change what ecos,
+which passes outputs on in initialization mode, computes for the controller's first sample,
+against our master and the FMU container, which do not: fmus/plant/README.md.)"""
 
 from __future__ import annotations
 
