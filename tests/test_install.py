@@ -21,7 +21,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("models", "fmus", "controller", "cosim")
 #: every FMU (and the multi-rate adapter's library) of ``cosim build``
 BUILT = ["Controller_fmi2.fmu", "Controller_fmi3.fmu", "Trajectory_fmi2.fmu",
-         "Trajectory_fmi3.fmu", "MultiRate.so", "Plant.fmu", "Plant_fmi3.fmu"]
+         "Trajectory_fmi3.fmu", "MultiRate.so", "Plant.fmu", "Plant_fmi3.fmu",
+         "Plant_standalone.fmu", "Plant_standalone_fmi3.fmu"]
 
 
 def _run(cmd, **kw) -> subprocess.CompletedProcess:
