@@ -158,6 +158,7 @@ def finish_container(fmu: Path, components: Sequence[Component], record: Sequenc
     from lxml import etree
 
     from fmus.buildtools import zip_entry
+    from fmus.plant.build import add_units
 
     units = {}
     for c in components:
@@ -169,17 +170,13 @@ def finish_container(fmu: Path, components: Sequence[Component], record: Sequenc
     root = etree.fromstring(entries["modelDescription.xml"])
     v2 = root.get("fmiVersion") == "2.0"
     variables = list(root.find("ModelVariables"))
-    wanted, used = set(record), set()
+    wanted = set(record)
     exposed = []  # FMI 2.0: 1-based indices; 3.0: value references
     for k, el in enumerate(variables):
         name = el.get("name")
         if name in wanted and el.get("causality") == "local":
             el.set("causality", "output")
             exposed.append(str(k + 1) if v2 else el.get("valueReference"))
-        value = el.find("Real") if v2 else (el if el.tag == "Float64" else None)
-        if value is not None and name in units:
-            value.set("unit", units[name])
-            used.add(units[name])
     structure = root.find("ModelStructure")
     if v2:
         for tag in ("Outputs", "InitialUnknowns"):
@@ -201,11 +198,7 @@ def finish_container(fmu: Path, components: Sequence[Component], record: Sequenc
             init = etree.Element("InitialUnknown", valueReference=vr)
             (inits[-1].addnext(init) if inits else structure.append(init))
             inits.append(init)
-    if used and root.find("UnitDefinitions") is None:
-        defs = etree.Element("UnitDefinitions")
-        for u in sorted(used):
-            etree.SubElement(defs, "Unit", name=u)
-        root.insert(list(root).index(root.find("CoSimulation")) + 1, defs)
+    add_units(root, units)
     experiment = root.find("DefaultExperiment")
     if stop_time is not None and experiment is not None:
         experiment.set("stopTime", repr(float(stop_time)))

@@ -196,6 +196,46 @@ def _finish(fmu: Path, shim: bytes, flavour: Flavour, digest: str) -> None:
     tmp.replace(fmu)
 
 
+def add_units(root, units: dict[str, str]) -> None:
+    """Give the variables named in ``units`` their unit, with the UnitDefinitions, in the
+    model description ``root`` (lxml): in FMI 2.0 on their Real element, in FMI 3.0 through a
+    Float64Type of TypeDefinitions (fmi-sim 0.7 refuses a unit on the Float64 variable)."""
+    from lxml import etree
+
+    v2 = root.get("fmiVersion") == "2.0"
+    used = set()
+    for el in root.find("ModelVariables"):
+        unit = units.get(el.get("name"))
+        if unit is None:
+            continue
+        if v2 and el.find("Real") is not None:
+            el.find("Real").set("unit", unit)
+        elif not v2 and el.tag == "Float64" and el.get("declaredType") is None:
+            el.set("declaredType", f"Float64_{unit}")
+        else:
+            continue
+        used.add(unit)
+    if not used:
+        return
+    anchor = root.find("CoSimulation")
+    defs = root.find("UnitDefinitions")
+    if defs is None:
+        defs = etree.Element("UnitDefinitions")
+        anchor.addnext(defs)
+    have = {u.get("name") for u in defs}
+    for u in sorted(used - have):
+        etree.SubElement(defs, "Unit", name=u)
+    if not v2:
+        types = root.find("TypeDefinitions")
+        if types is None:
+            types = etree.Element("TypeDefinitions")
+            defs.addnext(types)
+        have = {t.get("name") for t in types}
+        for u in sorted(used):
+            if f"Float64_{u}" not in have:
+                etree.SubElement(types, "Float64Type", name=f"Float64_{u}", unit=u)
+
+
 def _describe(xml: bytes, digest: str) -> bytes:
     """pythonfmu's model description completed: in FMI 2.0 ModelStructure/InitialUnknowns
     (it requires every output with initial="calculated" there); the unit of every physical
@@ -210,22 +250,7 @@ def _describe(xml: bytes, digest: str) -> bytes:
     v2 = root.get("fmiVersion") == "2.0"
     root.attrib.pop("generationDateAndTime", None)
     root.set("guid" if v2 else "instantiationToken", token(digest))
-    units = {v.name: v.unit for v in table.VARIABLES if v.unit}
-    used = set()
-    for el in root.find("ModelVariables"):
-        name = el.get("name")
-        if name not in units:
-            continue
-        real = el.find("Real") if v2 else (el if el.tag == "Float64" else None)
-        if real is not None:
-            real.set("unit", units[name])
-            used.add(units[name])
-    if used and root.find("UnitDefinitions") is None:
-        defs = etree.Element("UnitDefinitions")
-        for u in sorted(used):
-            etree.SubElement(defs, "Unit", name=u)
-        after = root.find("CoSimulation")
-        root.insert(list(root).index(after) + 1, defs)
+    add_units(root, {v.name: v.unit for v in table.VARIABLES if v.unit})
     structure = root.find("ModelStructure")
     if v2 and structure is not None and structure.find("InitialUnknowns") is None:
         outputs = structure.find("Outputs")
