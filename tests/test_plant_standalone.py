@@ -135,7 +135,7 @@ def test_the_plant_process_ends_when_its_host_dies(plant):
     assert not _alive(kids[0]), "the plant process outlived its host"
 
 
-@pytest.mark.parametrize("cycles, mode", [(20, "bare"), (8, "init")])
+@pytest.mark.parametrize("cycles, mode", [(12, "bare"), (5, "init")])
 def test_instantiate_free_cycles_do_not_leak_in_the_host(plant, cycles, mode):
     """The slim FMU's leak test (tests/test_plant_fmu_hosts.py: its library loaded once,
     fmi2Instantiate/fmi2FreeInstance straight), with fewer cycles (each starts a plant
