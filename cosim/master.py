@@ -84,13 +84,16 @@ class Slave:
     """An instantiated FMU (FMI 2 or 3 co-simulation), variables resolved by name once."""
 
     def __init__(self, comp: Component, start_time: float, stop_time: float):
-        from fmpy import extract, read_model_description
+        from fmpy import extract
+
+        from .validate import check_fmu
 
         path = Path(comp.fmu)
         if not path.is_file():
             raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
         self.name = comp.name
-        self.md = read_model_description(str(path))
+        # a damaged or foreign FMU is one message here, not a zipfile or fmpy traceback
+        self.md = check_fmu(path, f"component {comp.name!r}: FMU file {path}")
         if self.md.coSimulation is None:
             raise CosimError(f"component {comp.name!r}: {path.name} has no co-simulation interface")
         self.version = self.md.fmiVersion

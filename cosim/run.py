@@ -245,7 +245,8 @@ def run_package(path: Path, results: Path = Path("results"), progress: bool | No
         names = {c.name for c in back.components}
         record = [r for r in RECORD if r.split(".")[0] in names]
         out = Path(results) / (name or f"{back.name}_ssp")
-        label = {str(c.fmu): f"{path}:resources/{Path(c.fmu).name}" for c in back.components}
+        label = {str(c.fmu): f"{path}:{Path(c.fmu).relative_to(back.folder).as_posix()}"
+                 for c in back.components}
         p = load_params()
         master = Master(back.components, back.connections, back.coupling, back.initial)
         try:
