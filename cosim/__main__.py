@@ -67,6 +67,7 @@ def _export(args) -> int:
 
 def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
               animations: bool = True) -> Path:
+    from .atomic import write_text
     from .master import CosimError
     from .plots import plot_fig12, plot_fig13
     from .report import index_page
@@ -84,7 +85,7 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
     fig12 = [(sc, r.series) for name, (sc, r) in done.items() if name.startswith("fig12_")]
     plot_fig12(fig12, results / "fig12.png")
     text = summary_text({n: (sc, r.series, r.metrics) for n, (sc, r) in done.items()})
-    (results / "summary.txt").write_text(text)
+    write_text(results / "summary.txt", text)
     print(text)
     if animations:
         from .animate import animate_runs
@@ -288,6 +289,11 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, StudyError, CosimError, AnimationError, ExportError, BuildError,
             FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a full disk, a read-only folder: one line naming the file
+        from .atomic import os_error_line
+
+        print(f"error: {os_error_line(exc)}", file=sys.stderr)
         return 2
     except StudyInterrupted as exc:
         print(exc, file=sys.stderr)

@@ -14,6 +14,7 @@ FFMpegWriter when an ffmpeg binary is found: on the PATH, or the one the optiona
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -209,17 +210,29 @@ def animate(run_dir, out: list[Path] | Path | None = None, fps: float = 12.5, dp
     writers = [(_writer(o, fps), o) for o in outs]  # all checked before any frame
     rows = frame_rows(run.series["time"], fps)[:max_frames]
     anim = Animator(run)
+    # each file under a temporary name until it is whole (cosim.atomic): a full disk leaves
+    # no half animation under the final name
+    parts = [o.with_name(f".{o.stem}.partial-{os.getpid()}{o.suffix}") for o in outs]
     try:
         with ExitStack() as stack:
-            for w, o in writers:
+            for (w, o), part in zip(writers, parts, strict=True):
                 o.parent.mkdir(parents=True, exist_ok=True)
-                stack.enter_context(w.saving(anim.fig, str(o), dpi))
+                stack.enter_context(w.saving(anim.fig, str(part), dpi))
             for k in _bar(rows, progress, run.name):
                 anim.draw(int(k))
                 for w, _ in writers:
                     w.grab_frame()
+        for o, part in zip(outs, parts, strict=True):
+            os.replace(part, o)
+    except OSError as exc:
+        from .atomic import WriteError, os_error_line
+
+        raise WriteError(f"cannot write the animation of {run.name!r}: "
+                         f"{os_error_line(exc)}") from exc
     finally:
         anim.close()
+        for part in parts:
+            part.unlink(missing_ok=True)
     return outs
 
 

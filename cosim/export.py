@@ -31,6 +31,7 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from .atomic import write_file
 from .master import Component, Connection, _split
 from .scenario import Scenario
 from .ssp import grid_step, write_ssp
@@ -120,7 +121,7 @@ def container_fmu(path: Path, components: Sequence[Component],
         finally:
             toolbox.setLevel(level)
         path.parent.mkdir(parents=True, exist_ok=True)
-        shutil.move(work / path.name, path)
+        write_file(path, lambda tmp: shutil.copyfile(work / path.name, tmp))  # whole or none
     return path
 
 

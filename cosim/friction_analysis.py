@@ -31,6 +31,7 @@ from models.plant.stepper import PlantStepper
 from models.schema import N_PER_MM
 from models.signals import JOINTS
 
+from .atomic import save_figure, write_text
 from .scenario import load_scenario, quintic
 
 RELEASE_DEG = 5.0  # the criterion's band around the start tilt
@@ -193,7 +194,7 @@ def plot_drive(d: dict, path: Path, pp=None) -> Path:
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -236,7 +237,7 @@ def plot_fig13a(d: dict, nums: dict, path: Path) -> Path:
         ax.grid(alpha=0.3)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -266,5 +267,5 @@ def make(out: Path) -> dict:
                          "held_motion_deg": dict(zip([f"{f:g}" for f in dd["fractions"]],
                                                      dd["moved_deg"].tolist(), strict=True))},
                "fig13a": nums}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    write_text(out / "summary.json", json.dumps(summary, indent=2))
     return summary

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import write_text
 from .recorded import RecordedRun, load_run
 from .run import INTERNAL, JOINTS
 
@@ -130,7 +131,7 @@ def _page(title: str, body: list[str]) -> str:
 
 
 def _write(path: Path, title: str, body: list[str]) -> Path:
-    path.write_text(_page(title, body), encoding="utf-8")
+    write_text(path, _page(title, body))
     return path
 
 

@@ -7,7 +7,9 @@ plant's internal forces feed the controller, the controller's joint targets the 
 
 ``results/<run>/`` holds ``timeseries.csv`` (fmpy.util.read_csv reads it), ``run.json``
 (scenario, parameters, metrics, versions, FMU checksums), and ``<run>.png``. A run that fails
-midway writes what it recorded before raising.
+midway writes what it recorded before raising. The folder appears under its name only when its
+files are whole (:func:`cosim.atomic.staged_folder`): a full disk is a WriteError, one line,
+and an earlier run of the name stays as it was.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from models.capability import static_torque_ratio
 from models.parameters import load_params
 from models.signals import INTERNAL, JOINTS, POSE, POSE_UNITS, WRENCH, torques
 
+from .atomic import staged_folder, write_file, write_text
 from .master import INPUTS, Component, Connection, CosimError, Master
 from .scenario import Scenario, quintic
 
@@ -177,19 +180,20 @@ def _versions() -> dict:
 def write_run(sc: Scenario | None, out: Path, res: np.ndarray, fmus, comps, mets,
               error: str = "", fmu_label: dict[str, str] | None = None):
     """``timeseries.csv`` and ``run.json`` of a run (``sc`` None: a package without its
-    scenario); ``fmu_label`` shows an FMU's path otherwise (a package's member)."""
+    scenario), each renamed into place when whole, run.json last; ``fmu_label`` shows an
+    FMU's path otherwise (a package's member)."""
     from fmpy.util import write_csv
 
     out.mkdir(parents=True, exist_ok=True)
     if len(res):  # a run that failed before its first row leaves only run.json
-        write_csv(out / "timeseries.csv", res)
+        write_file(out / "timeseries.csv", lambda tmp: write_csv(tmp, res))
     label = fmu_label or {}
     info = {"scenario": asdict(sc) if sc is not None else {}, "metrics": mets,
             "error": error, "versions": _versions(),
             "components": [{"name": c.name, "fmu": label.get(str(c.fmu), str(c.fmu)),
                             "step_s": c.step, "parameters": dict(c.parameters),
                             "sha256": _checksum(c.fmu)} for c in comps]}
-    (out / "run.json").write_text(json.dumps(info, indent=1, default=float))
+    write_text(out / "run.json", json.dumps(info, indent=1, default=float))
 
 
 def run_scenario(sc: Scenario, results: Path = Path("results"), fmus=None, fmi_version: int = 2,
@@ -210,15 +214,17 @@ def run_scenario(sc: Scenario, results: Path = Path("results"), fmus=None, fmi_v
     except CosimError as exc:
         part = exc.partial if exc.partial is not None else np.zeros(0, dtype=[("time", "f8")])
         mets = metrics(sc, part, p.actuators.peak_torque) if len(part) > 1 else {}
-        write_run(sc, out, part, fmus, comps, mets, error=str(exc))
+        with staged_folder(out, f"run {sc.name!r}") as stage:
+            write_run(sc, stage, part, fmus, comps, mets, error=str(exc))
         kept = (f"what was recorded up to t = {part['time'][-1]:.3f} s is in {out}"
                 if len(part) else f"nothing was recorded; the error is in {out / 'run.json'}")
         raise CosimError(f"scenario {sc.name!r} failed: {exc}; {kept}", part, exc.time) from exc
     mets = metrics(sc, res, p.actuators.peak_torque)
-    write_run(sc, out, res, fmus, comps, mets)
     from .plots import plot_run
 
-    plot_run(sc, res, out / f"{sc.name}.png")
+    with staged_folder(out, f"run {sc.name!r}") as stage:
+        plot_run(sc, res, stage / f"{sc.name}.png")
+        write_run(sc, stage, res, fmus, comps, mets)
     return RunResult(sc.name, out, res, mets)
 
 
@@ -255,15 +261,17 @@ def run_package(path: Path, results: Path = Path("results"), progress: bool | No
             part = exc.partial if exc.partial is not None else np.zeros(0, dtype=[("time",
                                                                                    "f8")])
             mets = metrics(sc, part, p.actuators.peak_torque) if sc and len(part) > 1 else {}
-            write_run(sc, out, part, None, back.components, mets, str(exc), label)
+            with staged_folder(out, f"run {out.name!r}") as stage:
+                write_run(sc, stage, part, None, back.components, mets, str(exc), label)
             raise CosimError(f"SSP package {path} failed: {exc}; what was recorded is in "
                              f"{out}", part, exc.time) from exc
         mets = metrics(sc, res, p.actuators.peak_torque) if sc is not None else {}
-        write_run(sc, out, res, None, back.components, mets, fmu_label=label)
-    finally:
-        cleanup(back)
-    if sc is not None:
         from .plots import plot_run
 
-        plot_run(sc, res, out / f"{sc.name}.png")
+        with staged_folder(out, f"run {out.name!r}") as stage:
+            if sc is not None:
+                plot_run(sc, res, stage / f"{sc.name}.png")
+            write_run(sc, stage, res, None, back.components, mets, fmu_label=label)
+    finally:
+        cleanup(back)
     return RunResult(out.name, out, res, mets)

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from .atomic import write_file
 from .master import INPUTS, Component, Connection, _split
 from .validate import (
     FMU_TYPE,
@@ -182,13 +183,15 @@ def write_ssp(path: Path, name: str, components: Sequence[Component],
     oms = _sub(_annotation(annotations, OMS_ANNOTATION), "oms", "Annotations")
     _sub(oms, "oms", "SimulationInformation", resultFile=f"{name}_res.csv",
          loggingInterval="0.0", bufferSize="10")
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("SystemStructure.ssd", etree.tostring(root, pretty_print=True,
-                                                          xml_declaration=True,
-                                                          encoding="UTF-8"))
-        for c in components:
-            zf.write(c.fmu, f"resources/{c.name}.fmu")
-    return path
+    def write(tmp):  # under a temporary name until whole: a full disk leaves no half package
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+            zf.writestr("SystemStructure.ssd", etree.tostring(root, pretty_print=True,
+                                                              xml_declaration=True,
+                                                              encoding="UTF-8"))
+            for c in components:
+                zf.write(c.fmu, f"resources/{c.name}.fmu")
+
+    return write_file(path, write)
 
 
 def _parse_value(p, where: str = "") -> float | int | bool | str:

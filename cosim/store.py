@@ -48,6 +48,9 @@ def write_atomic(path: Path, data: bytes | None = None, write=None) -> Path:
             else:
                 write(fh)
         os.replace(tmp, path)
+    except OSError as exc:  # named by the file it was for, not its temporary name
+        tmp.unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
     except BaseException:  # a failed or interrupted write leaves no temporary file
         tmp.unlink(missing_ok=True)
         raise

@@ -243,13 +243,29 @@ def run_study(study: Study, out_dir: str | Path, scheduler: str | None = None,
     except KeyboardInterrupt:
         raise (pool.interrupted() if pool is not None else StudyInterrupted(
             "interrupted before any point ran")) from None
+    except OSError as exc:
+        raise _write_failed(study, pts, exc) from exc
     finally:
         if pool is not None:
             pool.close()
         disconnect(client, cluster)
-    table = write_outputs(study, out)
+    try:
+        table = write_outputs(study, out)
+    except OSError as exc:
+        raise _write_failed(study, pts, exc) from exc
     return StudyRun(table, pool.computed if pool else 0, pool.failed if pool else 0,
                     len(read_points(study, out)))
+
+
+def _write_failed(study: Study, pts: Path, exc: OSError) -> StudyError:
+    """A write of the study failed (a full disk): one line saying what, and that the points
+    stored so far are whole (cosim.store writes each atomically) and a rerun resumes."""
+    from .atomic import os_error_line
+
+    stored = len(list(pts.glob("*.json"))) if pts.is_dir() else 0
+    return StudyError(f"study {study.name!r}: cannot write {os_error_line(exc)}; the "
+                      f"{stored} point(s) stored in {pts} are whole: run the study again "
+                      f"when there is room, it computes only the missing points")
 
 
 def _model(study: Study) -> tuple[dict, str]:

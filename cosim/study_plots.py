@@ -10,6 +10,7 @@ import numpy as np
 from models.loop import CLASSES
 from models.schema import N_PER_MM
 
+from .atomic import save_figure
 from .study import Study, read_points
 
 _COLOURS = {"unstable": "#d62728", "oscillatory": "#ff7f0e", "overshooting": "#f2d43d",
@@ -103,7 +104,7 @@ def stability_map(study: Study, out_dir, x: str, y: str, predicted=None,
     ax.set_title(title or f"study {study.name}: response class of each point")
     fig.tight_layout()
     path = Path(path or Path(out_dir) / f"{study.name}.png")
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -202,7 +203,7 @@ def adaptive_map(study: Study, out_dir, predicted=None, path: Path | None = None
     ax.set_title(f"study {study.name}: {len(recs)} points sampled adaptively")
     fig.tight_layout()
     path = Path(path or Path(out_dir) / f"{study.name}.png")
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -261,7 +262,7 @@ def indices_plot(rows: list[dict], kind: str, path: Path, title: str,
     axes.flat[0].legend(fontsize=7, loc="lower right")
     fig.suptitle(f"{title} (bars: {confidence:.0%} confidence intervals)", fontsize=10)
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / fig.get_figheight()))
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return Path(path)
 
