@@ -116,18 +116,18 @@ def external_entity(good: Path, dest: Path) -> Path:
     return _with_ssd_text(good, dest, edit)
 
 
-def source_dotdot(good: Path, dest: Path) -> Path:
+def source_dotdot(good: Path, dest: Path, target: str = OUTSIDE) -> Path:
     return _with_ssd(good, dest, lambda root: component(root, "ctrl").set(
-        "source", "../../../.." + OUTSIDE))
+        "source", "../../../.." + target))
 
 
-def source_absolute(good: Path, dest: Path) -> Path:
-    return _with_ssd(good, dest, lambda root: component(root, "ctrl").set("source", OUTSIDE))
+def source_absolute(good: Path, dest: Path, target: str = OUTSIDE) -> Path:
+    return _with_ssd(good, dest, lambda root: component(root, "ctrl").set("source", target))
 
 
-def source_url(good: Path, dest: Path) -> Path:
+def source_url(good: Path, dest: Path, target: str = OUTSIDE) -> Path:
     return _with_ssd(good, dest, lambda root: component(root, "ctrl").set(
-        "source", "file://" + OUTSIDE))
+        "source", "file://" + target))
 
 
 def missing_fmu(good: Path, dest: Path) -> Path:
@@ -163,6 +163,21 @@ def _without_md(fmu: bytes) -> bytes:
         for n in src.namelist():
             if n != "modelDescription.xml":
                 zf.writestr(n, src.read(n))
+    return out.getvalue()
+
+
+def _with_entity_md(fmu: bytes) -> bytes:
+    import io
+
+    src, out = zipfile.ZipFile(io.BytesIO(fmu)), io.BytesIO()
+    with zipfile.ZipFile(out, "w") as zf:
+        for n in src.namelist():
+            data = src.read(n)
+            if n == "modelDescription.xml":
+                head, _, rest = data.decode().partition("?>")
+                data = (head + "?>" + f'<!DOCTYPE x [<!ENTITY e SYSTEM "file://{OUTSIDE}">]>'
+                        + rest).encode()
+            zf.writestr(n, data)
     return out.getvalue()
 
 
@@ -205,10 +220,11 @@ PACKAGES = {f.__name__: f for f in (
 
 
 def fmu_variants(good_fmu: Path, folder: Path) -> dict[str, Path]:
-    """A truncated FMU, one that is no zip, and one without modelDescription.xml."""
+    """A truncated FMU, one that is no zip, one without modelDescription.xml and one whose
+    modelDescription.xml declares an external entity."""
     data = good_fmu.read_bytes()
     out = {"truncated": data[: len(data) // 2], "not a zip": b"\x7fELF not a zip",
-           "no modelDescription.xml": _without_md(data)}
+           "no modelDescription.xml": _without_md(data), "entity": _with_entity_md(data)}
     paths = {}
     for i, (what, blob) in enumerate(out.items()):
         paths[what] = folder / f"bad{i}.fmu"
