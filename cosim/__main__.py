@@ -237,6 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     from .master import CosimError
     from .scenario import SCENARIOS, ScenarioError, load_scenario
     from .study import StudyError, StudyInterrupted
+    from .validate import PackageError
 
     try:
         if args.cmd is None:
@@ -287,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.cmd == "report":
             _report(args.path, args.results, args.animate, not args.no_progress)
     except (ScenarioError, StudyError, CosimError, AnimationError, ExportError, BuildError,
-            FileNotFoundError) as exc:
+            PackageError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # a full disk, a read-only folder: one line naming the file

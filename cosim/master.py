@@ -86,14 +86,17 @@ class Slave:
     def __init__(self, comp: Component, start_time: float, stop_time: float):
         from fmpy import extract
 
-        from .validate import check_fmu
+        from .validate import PackageError, check_fmu
 
         path = Path(comp.fmu)
         if not path.is_file():
             raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
         self.name = comp.name
         # a damaged or foreign FMU is one message here, not a zipfile or fmpy traceback
-        self.md = check_fmu(path, f"component {comp.name!r}: FMU file {path}")
+        try:
+            self.md = check_fmu(path, f"component {comp.name!r}: FMU file {path}")
+        except PackageError as exc:
+            raise CosimError(str(exc)) from None
         if self.md.coSimulation is None:
             raise CosimError(f"component {comp.name!r}: {path.name} has no co-simulation interface")
         self.version = self.md.fmiVersion

@@ -28,8 +28,6 @@ from urllib.parse import unquote, urlparse
 
 from lxml import etree
 
-from .master import CosimError
-
 #: the largest XML document read (a model description of a big FMU is a few MB)
 MAX_XML_BYTES = 64 * 2**20
 #: the largest FMU extracted from a package (declared size)
@@ -37,7 +35,7 @@ MAX_FMU_BYTES = 2 * 2**30
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 
 
-class PackageError(CosimError):
+class PackageError(ValueError):
     """An SSP package or an FMU cannot be run as given; the message says where and why."""
 
 
