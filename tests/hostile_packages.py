@@ -191,6 +191,20 @@ def zip_slip(good: Path, dest: Path) -> Path:
     return _write(dest, entries)
 
 
+def fmu_zip_slip(good: Path, dest: Path) -> Path:
+    """A component FMU with an entry that would leave the folder it is extracted into."""
+    import io
+
+    entries = _entries(good)
+    src, out = zipfile.ZipFile(io.BytesIO(entries["resources/ctrl.fmu"])), io.BytesIO()
+    with zipfile.ZipFile(out, "w") as zf:
+        for n in src.namelist():
+            zf.writestr(n, src.read(n))
+        zf.writestr(SLIP, b"written outside the FMU's folder\n")
+    entries["resources/ctrl.fmu"] = out.getvalue()
+    return _write(dest, entries)
+
+
 def unknown_connector(good: Path, dest: Path) -> Path:
     """A connection to a connector the component declares but its FMU does not have."""
     def edit(root):
@@ -216,7 +230,7 @@ PACKAGES = {f.__name__: f for f in (
     truncated, not_a_zip, no_ssd, malformed_xml, non_numeric_real, nan_parameter,
     out_of_range_parameter, entity_expansion, external_entity, source_dotdot, source_absolute,
     source_url, missing_fmu, fmu_not_a_zip, fmu_truncated, fmu_without_model_description,
-    zip_slip, unknown_connector, undeclared_connection_end)}
+    zip_slip, fmu_zip_slip, unknown_connector, undeclared_connection_end)}
 
 
 def fmu_variants(good_fmu: Path, folder: Path) -> dict[str, Path]:

@@ -112,6 +112,8 @@ REFUSED = {
     "fmu_without_model_description": ["resources/traj.fmu (component 'traj') has no "
                                       "modelDescription.xml"],
     "zip_slip": [f"entry {hp.SLIP!r} has a '..' part", "allowed: relative names"],
+    "fmu_zip_slip": [f"resources/ctrl.fmu (component 'ctrl'): entry {hp.SLIP!r} has a '..' "
+                     "part"],
     "unknown_connector": ["resources/ctrl.fmu (component 'ctrl')", "connection end "
                           "traj.x_target -> ctrl.x_targett names 'x_targett', which is no "
                           "variable of the FMU; did you mean 'x_target'"],
