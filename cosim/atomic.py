@@ -113,6 +113,7 @@ def _reason(exc: OSError, stage: Path, final: Path) -> str:
 
 
 def _swap(stage: Path, final: Path) -> None:
+    shutil.rmtree(incomplete_name(final), ignore_errors=True)  # an earlier failure's remains
     if not final.exists():
         os.rename(stage, final)
         return

@@ -486,7 +486,7 @@ def _check_against_fmus(back: SspSystem, system, sources, path: Path, out: Path)
     for c in back.components:
         md, what = mds[c.name]
         for var, value in c.parameters.items():
-            v = fmu_variable(md, var, what, f"parameter {var!r}")
+            v = fmu_variable(md, var, what, "parameter")
             tag = _tag_of(value)
             ok = {"Real": ("Real", "Integer"), "Integer": ("Integer",),
                   "Boolean": ("Boolean",), "String": ("String",)}
@@ -502,7 +502,7 @@ def _check_against_fmus(back: SspSystem, system, sources, path: Path, out: Path)
             comp, var = _split(ref)
             if comp != INPUTS:
                 md, what = mds[comp]
-                fmu_variable(md, var, what, f"{role} {con.src} -> {con.dst}")
+                fmu_variable(md, var, what, f"{role} {con.src} -> {con.dst}: variable")
 
 
 def _tag_of(value) -> str:

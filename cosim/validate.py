@@ -165,8 +165,7 @@ def fmu_variable(md, name: str, what: str, role: str):
             return v
     close = difflib.get_close_matches(name, [v.name for v in md.modelVariables], n=3)
     hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
-    raise PackageError(f"{what}: {role} names {name!r}, which is no variable of the "
-                       f"FMU{hint}")
+    raise PackageError(f"{what}: {role} {name!r} is no variable of the FMU{hint}")
 
 
 # -- SSP packages -------------------------------------------------------------------------------

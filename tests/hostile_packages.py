@@ -226,11 +226,86 @@ def undeclared_connection_end(good: Path, dest: Path) -> Path:
     return _with_ssd(good, dest, edit)
 
 
+SETTINGS = "{https://github.com/redundant-pm-cosim/ssp-annotations}Settings"
+
+
+def _experiment_settings(root):
+    return root.find(f"ssd:DefaultExperiment//{SETTINGS}", NS)
+
+
+def duplicate_component(good: Path, dest: Path) -> Path:
+    return _with_ssd(good, dest, lambda root: component(root, "traj").set("name", "ctrl"))
+
+
+def stop_off_the_grid(good: Path, dest: Path) -> Path:
+    return _with_ssd(good, dest, lambda root: root.find("ssd:DefaultExperiment", NS).set(
+        "stopTime", "0.205"))
+
+
+def enumeration_value(good: Path, dest: Path) -> Path:
+    def edit(root):
+        parameter(root, "ctrl", "k_i1_n_per_mm").tag = f"{{{NS['ssv']}}}Enumeration"
+    return _with_ssd(good, dest, edit)
+
+
+def boolean_yes(good: Path, dest: Path) -> Path:
+    return _with_ssd(good, dest,
+                     lambda root: parameter(root, "ctrl", "feedback").set("value", "yes"))
+
+
+def real_for_a_boolean(good: Path, dest: Path) -> Path:
+    def edit(root):
+        el = parameter(root, "ctrl", "feedback")
+        el.tag = f"{{{NS['ssv']}}}Real"
+        el.set("value", "0.5")
+    return _with_ssd(good, dest, edit)
+
+
+def unknown_parameter(good: Path, dest: Path) -> Path:
+    return _with_ssd(good, dest, lambda root: parameter(
+        root, "ctrl", "k_i1_n_per_mm").getparent().set("name", "k_i1_n_per_mmm"))
+
+
+def parameter_file(good: Path, dest: Path) -> Path:
+    return _with_ssd(good, dest, lambda root: component(root, "ctrl").find(
+        "ssd:ParameterBindings/ssd:ParameterBinding", NS).set("source", "resources/p.ssv"))
+
+
+def linear_transformation(good: Path, dest: Path) -> Path:
+    def edit(root):
+        link = root.find("ssd:System/ssd:Connections/ssd:Connection", NS)
+        etree.SubElement(link, "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
+                               "LinearTransformation", factor="2")
+    return _with_ssd(good, dest, edit)
+
+
+def no_step(good: Path, dest: Path) -> Path:
+    def edit(root):
+        annotations = component(root, "plant").find("ssd:Annotations", NS)
+        annotations.getparent().remove(annotations)
+    return _with_ssd(good, dest, edit)
+
+
+def system_name_escapes(good: Path, dest: Path) -> Path:
+    return _with_ssd(good, dest, lambda root: root.find("ssd:System", NS).set(
+        "name", "../../escape"))
+
+
+def scenario_name_escapes(good: Path, dest: Path) -> Path:
+    def edit(root):
+        s = _experiment_settings(root)
+        s.set("scenario", re.sub(r'"name": "[^"]*"', '"name": "../../x"', s.get("scenario")))
+    return _with_ssd(good, dest, edit)
+
+
 PACKAGES = {f.__name__: f for f in (
     truncated, not_a_zip, no_ssd, malformed_xml, non_numeric_real, nan_parameter,
     out_of_range_parameter, entity_expansion, external_entity, source_dotdot, source_absolute,
     source_url, missing_fmu, fmu_not_a_zip, fmu_truncated, fmu_without_model_description,
-    zip_slip, fmu_zip_slip, unknown_connector, undeclared_connection_end)}
+    zip_slip, fmu_zip_slip, unknown_connector, undeclared_connection_end, duplicate_component,
+    stop_off_the_grid, enumeration_value, boolean_yes, real_for_a_boolean, unknown_parameter,
+    parameter_file, linear_transformation, no_step, system_name_escapes,
+    scenario_name_escapes)}
 
 
 def fmu_variants(good_fmu: Path, folder: Path) -> dict[str, Path]:

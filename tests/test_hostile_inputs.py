@@ -115,10 +115,27 @@ REFUSED = {
     "fmu_zip_slip": [f"resources/ctrl.fmu (component 'ctrl'): entry {hp.SLIP!r} has a '..' "
                      "part"],
     "unknown_connector": ["resources/ctrl.fmu (component 'ctrl')", "connection end "
-                          "traj.x_target -> ctrl.x_targett names 'x_targett', which is no "
+                          "traj.x_target -> ctrl.x_targett: variable 'x_targett' is no "
                           "variable of the FMU; did you mean 'x_target'"],
     "undeclared_connection_end": ["connection trajectory.x_target -> ctrl.x_target",
                                   "startElement 'trajectory' is no component"],
+    # what another tool's package may hold that the master would otherwise get wrong
+    "duplicate_component": ["component 'ctrl': the name must be unique"],
+    "stop_off_the_grid": ["DefaultExperiment: stop time 0.205 s is not a multiple of the grid "
+                          "step 0.01 s"],
+    "enumeration_value": ["parameter 'k_i1_n_per_mm': value elements ['Enumeration']; allowed "
+                          "exactly one of ssv:Real, ssv:Integer, ssv:Boolean, ssv:String"],
+    "boolean_yes": ["parameter 'feedback': Boolean value 'yes'; allowed true, false, 1, 0"],
+    "real_for_a_boolean": ["resources/ctrl.fmu (component 'ctrl'): parameter 'feedback' is "
+                           "given as Real 0.5; the FMU's variable is Boolean"],
+    "unknown_parameter": ["parameter 'k_i1_n_per_mmm' is no variable of the FMU; did you "
+                          "mean 'k_i1_n_per_mm'"],
+    "parameter_file": ["ParameterBinding source='resources/p.ssv' is not supported; allowed: "
+                       "the parameters inline"],
+    "linear_transformation": ["LinearTransformation is not supported (it would be ignored)"],
+    "no_step": ["component 'plant' has no communication step; allowed:"],
+    "system_name_escapes": ["system name '../../escape'; allowed letters, digits"],
+    "scenario_name_escapes": ["scenario is not a scenario (name '../../x' must be"],
 }
 
 
