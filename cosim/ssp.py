@@ -18,7 +18,10 @@
 
 ``read_ssp`` reads such a package back into the :class:`~cosim.master.Master`'s terms (the
 file validates against the SSP 1.0 schema); packages with a system-level ParameterSet
-(``component.variable`` names, as written before) are read too.
+(``component.variable`` names, as written before) are read too. A package from elsewhere is
+checked before anything runs (:func:`check_package`, :mod:`cosim.validate`): what the master
+would get wrong or ignore is refused in one line naming the package, the element and what is
+allowed, and only the components' FMUs are extracted.
 """
 
 from __future__ import annotations
@@ -237,8 +240,8 @@ def read_ssp(path: Path, extract_to: Path | None = None) -> SspSystem:
     out = Path(extract_to or tempfile.mkdtemp(prefix="ssp_"))
     try:
         extract_entries(path, set(sources.values()), out)
-        back = _system_of(root, system, sources, path, out)
-        _check_against_fmus(back, system, sources, path, out)
+        back = _system_of(root, system, sources, out)
+        _check_against_fmus(back, sources, path, out)
     except BaseException:
         if extract_to is None:
             shutil.rmtree(out, ignore_errors=True)
@@ -246,7 +249,7 @@ def read_ssp(path: Path, extract_to: Path | None = None) -> SspSystem:
     return back
 
 
-def _system_of(root, system, sources, path: Path, out: Path) -> SspSystem:
+def _system_of(root, system, sources, out: Path) -> SspSystem:
     """The SspSystem of a checked SSD whose FMUs are extracted in ``out``."""
     params: dict[str, dict[str, object]] = {}
     for p in system.findall("ssd:ParameterBindings//ssv:Parameter", NS):  # older packages
@@ -387,6 +390,9 @@ def _checked_parameters(ce, where: str, path: Path) -> None:
 def _checked_connections(system, sources, path: Path) -> None:
     inputs = {c.get("name") for c in system.findall("ssd:Connectors/ssd:Connector", NS)
               if c.get("kind") == "input"}
+    connectors = {ce.get("name"): {x.get("name") for x in ce.findall(
+        "ssd:Connectors/ssd:Connector", NS)} for ce in system.findall(
+        "ssd:Elements/ssd:Component", NS)}  # no XPath built from the package's names
     fed = set()
     for c in system.findall("ssd:Connections/ssd:Connection", NS):
         ends = [(c.get("startElement"), c.get("startConnector"), "start"),
@@ -404,10 +410,7 @@ def _checked_connections(system, sources, path: Path) -> None:
                 raise PackageError(f"{label}: {side}Element {el!r} is no component; the "
                                    f"components: {sorted(sources)}")
             else:
-                declared = {x.get("name") for x in system.findall(
-                    f"ssd:Elements/ssd:Component[@name='{el}']/ssd:Connectors/ssd:Connector",
-                    NS)}
-                if conn not in declared:
+                if conn not in connectors[el]:
                     raise PackageError(f"{label}: component {el!r} declares no connector "
                                        f"{conn!r} (allowed: its Connectors)")
         extra = [etree.QName(x).localname for x in c if isinstance(x.tag, str)
@@ -476,7 +479,7 @@ def _checked_scenario(text: str, where: str) -> None:
                            f"fields of a scenario as cosim export writes them") from None
 
 
-def _check_against_fmus(back: SspSystem, system, sources, path: Path, out: Path) -> None:
+def _check_against_fmus(back: SspSystem, sources, path: Path, out: Path) -> None:
     """Every extracted FMU sound, every parameter and connector one of its variables, each
     parameter's value of the variable's type."""
     mds = {}

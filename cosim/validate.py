@@ -36,7 +36,14 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 
 
 class PackageError(ValueError):
-    """An SSP package or an FMU cannot be run as given; the message says where and why."""
+    """An SSP package or an FMU cannot be run as given; the message says where and why, in
+    one line (control characters a package's names may hold are shown escaped)."""
+
+    def __init__(self, message: str):
+        super().__init__(str(message).translate(_ESCAPED))
+
+
+_ESCAPED = {c: f"\\x{c:02x}" for c in (*range(32), 127)}
 
 
 def one_line(text) -> str:
