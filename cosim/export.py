@@ -35,6 +35,7 @@ from .atomic import write_file
 from .master import Component, Connection, _split
 from .scenario import Scenario
 from .ssp import grid_step, write_ssp
+from .validate import check_fmu
 
 
 class ExportError(ValueError):
@@ -92,6 +93,8 @@ def container_fmu(path: Path, components: Sequence[Component],
     node = AssemblyNode(path.name, step_size=h, mt=False, sequential=coupling == "gauss-seidel",
                         auto_link=False, auto_input=False, auto_output=False,
                         auto_parameter=False, auto_local=False)
+    for c in components:  # a damaged FMU is one line here, not a zipfile traceback inside
+        check_fmu(c.fmu, f"component {c.name!r}: FMU {c.fmu}")
     with tempfile.TemporaryDirectory(prefix="container-") as tmp:
         work = Path(tmp)
         for c in components:

@@ -30,7 +30,7 @@ import hostile_packages as hp  # noqa: E402
 
 from cosim.__main__ import main  # noqa: E402
 from cosim.atomic import WriteError, staged_folder  # noqa: E402
-from cosim.export import export_ssp  # noqa: E402
+from cosim.export import container_fmu, export_ssp  # noqa: E402
 from cosim.master import Component, CosimError, Master  # noqa: E402
 from cosim.run import ensure_fmus  # noqa: E402
 from cosim.scenario import load_scenario  # noqa: E402
@@ -205,9 +205,11 @@ def test_a_damaged_fmu_is_one_line_naming_it_wherever_it_is_loaded(fmus, tmp_pat
         with pytest.raises(CosimError, match=f"component 'ctrl': FMU file {re.escape(str(path))}"
                                              f".*{said[what]}"):
             Master(comps, []).run(0.02)
-        with pytest.raises(PackageError, match=f"component 'ctrl': FMU {re.escape(str(path))}"):
-            write_ssp(tmp_path / "p.ssp", "p", comps, [])
-        assert not (tmp_path / "p.ssp").exists()
+        for export in (write_ssp, container_fmu):  # the package and the single FMU
+            with pytest.raises(PackageError, match=f"component 'ctrl': FMU "
+                                                   f"{re.escape(str(path))}"):
+                export(tmp_path / "p.out", *(["p"] if export is write_ssp else []), comps, [])
+            assert not (tmp_path / "p.out").exists()
 
 
 def test_a_failed_write_keeps_the_earlier_run_and_only_whole_files(tmp_path):
