@@ -153,7 +153,8 @@ def test_a_broken_package_is_refused_in_one_line_before_anything_runs(
     assert f"SSP package {bad}" in err, err
     for text in REFUSED[kind]:
         assert text in err, err
-    assert "ssp_" not in err  # named by its entry in the package, not the temporary folder
+    # named by its entry in the package, not by the temporary folder it is extracted into
+    assert str(Path(tempfile.gettempdir()) / "ssp_") not in err
     assert not (tmp_path / "results").exists()  # nothing ran, nothing was written
     assert str(bad) in files and hp.OUTSIDE not in files  # never read (it is only named)
     slipped = [p / Path(hp.SLIP).name for p in (Path("/"), Path(tempfile.gettempdir()),
