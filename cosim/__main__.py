@@ -67,6 +67,7 @@ def _export(args) -> int:
 
 def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
               animations: bool = True) -> Path:
+    from .engine.atomic import write_text
     from .engine.master import CosimError
     from .engine.plots import plot_fig12, plot_fig13
     from .engine.scenario import load_scenario
@@ -84,7 +85,7 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
     fig12 = [(sc, r.series) for name, (sc, r) in done.items() if name.startswith("fig12_")]
     plot_fig12(fig12, results / "fig12.png")
     text = summary_text({n: (sc, r.series, r.metrics) for n, (sc, r) in done.items()})
-    (results / "summary.txt").write_text(text)
+    write_text(results / "summary.txt", text)
     print(text)
     if animations:
         from .report.animate import animate_runs
@@ -321,6 +322,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from .engine.master import CosimError
     from .engine.scenario import ScenarioError
+    from .engine.validate import PackageError
     from .handoff.export import ExportError
     from .report.animate import AnimationError
     from .study.study import StudyError, StudyInterrupted
@@ -330,8 +332,13 @@ def main(argv: list[str] | None = None) -> int:
     except _UsageError as exc:
         ap.error(str(exc))
     except (ScenarioError, StudyError, CosimError, AnimationError, ExportError, BuildError,
-            FileNotFoundError) as exc:
+            PackageError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a full disk, a read-only folder: one line naming the file
+        from .engine.atomic import os_error_line
+
+        print(f"error: {os_error_line(exc)}", file=sys.stderr)
         return 2
     except StudyInterrupted as exc:
         print(exc, file=sys.stderr)

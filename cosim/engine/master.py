@@ -40,6 +40,8 @@ import numpy as np
 
 from fmus.slave import STATUS, WARNING, Batch, FMUSlave
 
+from .validate import PackageError, check_fmu
+
 COUPLINGS = ("gauss-seidel", "jacobi")
 INPUTS = "inputs"  # the pseudo-component whose outputs are the external input signals
 
@@ -115,6 +117,11 @@ def _open(comp: Component, start_time: float, stop_time: float) -> FMUSlave:
     path = Path(comp.fmu)
     if not path.is_file():
         raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
+    # a damaged or foreign FMU is one message here, not a zipfile or fmpy traceback
+    try:
+        check_fmu(path, f"component {comp.name!r}: FMU file {path}")
+    except PackageError as exc:
+        raise CosimError(str(exc)) from None
     try:
         s = FMUSlave(path, comp.name, comp.unpacked, logging_on=True, keep_messages=5)
     except Exception as exc:

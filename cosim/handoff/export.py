@@ -31,9 +31,11 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..engine.atomic import write_file
 from ..engine.master import Component, Connection, _split
 from ..engine.scenario import Scenario
 from ..engine.ssp import grid_step, write_ssp
+from ..engine.validate import check_fmu
 
 
 class ExportError(ValueError):
@@ -91,6 +93,8 @@ def container_fmu(path: Path, components: Sequence[Component],
     node = AssemblyNode(path.name, step_size=h, mt=False, sequential=coupling == "gauss-seidel",
                         auto_link=False, auto_input=False, auto_output=False,
                         auto_parameter=False, auto_local=False)
+    for c in components:  # a damaged FMU is one line here, not a zipfile traceback inside
+        check_fmu(c.fmu, f"component {c.name!r}: FMU {c.fmu}")
     with tempfile.TemporaryDirectory(prefix="container-") as tmp:
         work = Path(tmp)
         for c in components:
@@ -120,7 +124,7 @@ def container_fmu(path: Path, components: Sequence[Component],
         finally:
             toolbox.setLevel(level)
         path.parent.mkdir(parents=True, exist_ok=True)
-        shutil.move(work / path.name, path)
+        write_file(path, lambda tmp: shutil.copyfile(work / path.name, tmp))  # whole or none
     return path
 
 
