@@ -12,12 +12,12 @@ Two simulations, in-process (the plant's own stepper, the controller's law in Py
   peak torque, and each swing gearhead's torque against its static friction level (the
   torque at which it breaks loose).
 
-``summary.json`` holds the numbers the README quotes.
+``summary.json`` holds the numbers the README quotes, at 6 significant digits: the stick-slip
+amplifies round-off (:mod:`models.reproducible`).
 """
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -28,6 +28,7 @@ from models.parameters import load_params
 from models.plant.drive_bench import DriveBench
 from models.plant.params import load_plant_params
 from models.plant.stepper import PlantStepper
+from models.reproducible import SIMULATION_DIGITS, rounded, save_figure, write_json
 from models.schema import N_PER_MM
 from models.signals import JOINTS
 
@@ -193,7 +194,7 @@ def plot_drive(d: dict, path: Path, pp=None) -> Path:
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -236,7 +237,7 @@ def plot_fig13a(d: dict, nums: dict, path: Path) -> Path:
         ax.grid(alpha=0.3)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -266,5 +267,6 @@ def make(out: Path) -> dict:
                          "held_motion_deg": dict(zip([f"{f:g}" for f in dd["fractions"]],
                                                      dd["moved_deg"].tolist(), strict=True))},
                "fig13a": nums}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    summary = rounded(summary, SIMULATION_DIGITS)  # its stick-slip amplifies round-off
+    write_json(out / "summary.json", summary, SIMULATION_DIGITS)
     return summary

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from models.reproducible import save_figure
 from models.signals import INTERNAL
 
 from .scenario import Scenario, quintic
@@ -67,7 +68,7 @@ def plot_run(sc: Scenario, res, path: Path) -> Path:
     _eta(b, sc, res)
     _height(c, sc, res)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -87,7 +88,7 @@ def plot_fig13(runs: list[tuple[Scenario, np.ndarray]], path: Path) -> Path:
     fig.suptitle("Fig 13 reproduced: from the Fig 2(a) singular pose to the neutral pose, "
                  "payload 1 kg", fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -105,6 +106,6 @@ def plot_fig12(runs: list[tuple[Scenario, np.ndarray]], path: Path) -> Path:
     fig.suptitle("Fig 12 reproduced: internal force response to the feedback switched on",
                  fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path

@@ -36,8 +36,8 @@ def main(argv: list[str] | None = None) -> int:
             from .figures.fig11 import make_fig11
 
             summary = make_fig11(p, args.out / "fig11", args.step_deg, not args.no_progress)
-            (args.out / "fig11" / "summary.json").write_text(json.dumps(summary, indent=2))
-            print(f"wrote {args.out / 'fig11'}/fig11.png, fig11_eta.csv, fig11_zeta.csv")
+            print(f"wrote {args.out / 'fig11'}/fig11.png, fig11_eta.csv, fig11_zeta.csv, "
+                  f"summary.json")
             print(json.dumps(summary, indent=2))
         if args.what in ("all", "draw"):
             from .figures.drawing import draw_mechanism

@@ -10,6 +10,7 @@ import numpy as np
 from ..geometry import frames, input_points
 from ..kinematics import elbows, inverse_kinematics
 from ..parameters import Params
+from ..reproducible import save_figure
 
 _LEG_COLOURS = ("C0", "C1", "C2")
 
@@ -133,6 +134,6 @@ def draw_mechanism(p: Params, path: Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    save_figure(fig, path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path

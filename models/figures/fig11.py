@@ -17,6 +17,7 @@ import numpy as np
 from ..capability import WRENCH_NAMES, WRENCH_UNITS, sweep
 from ..geometry import nominal_pose
 from ..parameters import Params
+from ..reproducible import ALGEBRA_DIGITS, column, rounded, save_figure, write_json
 from ..wrench import singularity_measures
 
 #: name -> (pose index, first deg, last deg, description)
@@ -66,13 +67,14 @@ def write_csv(res: SweepResult, path: Path) -> None:
     for mech in ("nonredundant", "redundant"):
         head += [f"{mech}_{n}_{u}" for n, u in zip(WRENCH_NAMES, units, strict=True)]
     head += ["sigma2_nonredundant", "sigma2_redundant"]
+    cols = ([res.nonredundant[:, k] for k in range(6)] + [res.redundant[:, k] for k in range(6)]
+            + [res.sigma2_nonredundant, res.sigma2_redundant])
+    text = [column(c, ALGEBRA_DIGITS) for c in cols]  # round-off does not reach the file
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(head)
         for k, d in enumerate(res.degrees):
-            w.writerow([f"{d:g}"] + [f"{x:.9g}" for x in res.nonredundant[k]]
-                       + [f"{x:.9g}" for x in res.redundant[k]]
-                       + [f"{res.sigma2_nonredundant[k]:.6g}", f"{res.sigma2_redundant[k]:.6g}"])
+            w.writerow([f"{d:g}"] + [c[k] for c in text])
 
 
 def plot(results: list[SweepResult], path: Path, singular_deg: dict[str, float]) -> None:
@@ -111,7 +113,7 @@ def plot(results: list[SweepResult], path: Path, singular_deg: dict[str, float])
     fig.suptitle("Fig 11 reproduced: pure force/moment capability, |tau| <= 1.3 N m on every "
                  "actuator, constant height", fontsize=11)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -133,7 +135,8 @@ def summary(res: SweepResult, window: tuple[float, float]) -> dict[str, float]:
 
 def make_fig11(p: Params, out_dir: Path, step_deg: float = 0.5,
                progress: bool = True) -> dict[str, dict]:
-    """Run both sweeps, write fig11_<sweep>.csv and fig11.png into ``out_dir``."""
+    """Run both sweeps, write fig11_<sweep>.csv, fig11.png and summary.json into ``out_dir``;
+    returns the summary as written (at :data:`~models.reproducible.ALGEBRA_DIGITS`)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     singular = {"eta": float(np.degrees(p.geometry.singular_eta)), "zeta": 90.0}
@@ -141,5 +144,7 @@ def make_fig11(p: Params, out_dir: Path, step_deg: float = 0.5,
     for res in results:
         write_csv(res, out_dir / f"fig11_{res.name}.csv")
     plot(results, out_dir / "fig11.png", singular)
-    return {res.name: summary(res, (singular[res.name] - 5, singular[res.name] + 5))
-            for res in results}
+    numbers = rounded({res.name: summary(res, (singular[res.name] - 5, singular[res.name] + 5))
+                       for res in results})
+    write_json(out_dir / "summary.json", numbers)
+    return numbers
