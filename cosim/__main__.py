@@ -206,7 +206,8 @@ def main(argv: list[str] | None = None) -> int:
     add_build_arguments(sub.add_parser("build", help="build the FMUs (when missing or out of "
                                                      "date): the same as python -m fmus build"))
     s = sub.add_parser("study", help="run a parameter study on Dask (by name or file)")
-    s.add_argument("study", help="a study of cosim/studies/ (stability-map) or a study file")
+    s.add_argument("study", help="a study of cosim/studies/ by its name or its folder's "
+                   "(stability_map or stability-map: cosim list), or a study file")
     s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     s.add_argument("--connect-timeout", type=float, default=10.0,
                    help="seconds to reach the scheduler before giving up (10)")
@@ -225,7 +226,8 @@ def main(argv: list[str] | None = None) -> int:
                    "Fig 13(a)'s hold, release and jam, in-process (results/friction/)")
     rp = sub.add_parser("report", help="(re)make the HTML report of a run or a study, or the "
                         "index of a folder of runs, from the recorded files")
-    rp.add_argument("path", help="run or study folder (or a run or study name)")
+    rp.add_argument("path", help="run or study folder, a run name, or any study name that "
+                    "cosim study takes (stability_map or stability-map)")
     rp.add_argument("--animate", action="store_true", help="animate a run first if it has no GIF")
     args = ap.parse_args(argv)
 

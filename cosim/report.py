@@ -493,5 +493,24 @@ def report(path, results: Path = Path("results")) -> Path:
         for r in runs:
             run_report(path / r)
         return index_page(path, runs, f"Runs in {path}")
+    folder = _study_folder(path, results)
+    if folder is not None:
+        if (folder / "study.json").is_file():
+            return study_report(folder)
+        raise FileNotFoundError(f"{path}: the study's folder {folder} has no study.json: not "
+                                f"run yet (cosim study {path} runs it)")
     raise FileNotFoundError(f"{path}: neither a run (run.json), a study (study.json) nor a "
-                            f"folder of runs")
+                            f"folder of runs; nor a study name (cosim list lists them)")
+
+
+def _study_folder(name: Path, results: Path) -> Path | None:
+    """Where ``cosim study NAME`` writes, if ``name`` is a study it takes (its file's stem,
+    its name, or its file), else None."""
+    from .study import StudyError, study_dir
+
+    if name.is_dir():
+        return None
+    try:
+        return study_dir(name, results)
+    except StudyError:
+        return None

@@ -187,18 +187,41 @@ def runner_of(name: str, where: str) -> Runner:
 
 def study_path(name_or_path: str | Path) -> Path:
     """A study file by path (from the working directory, else from the project root) or by
-    name (the file's stem or its ``name`` in cosim/studies/)."""
+    name: the file's stem in cosim/studies/ (``stability_map``) or the study's ``name``, which
+    is its folder's under results/studies/ (``stability-map``)."""
     path = Path(name_or_path)
     for cand in (path, ROOT / path):
-        if cand.exists():
+        if cand.is_file():
             return cand
-    if not path.suffix:
-        for f in sorted(STUDIES.glob("*.toml")):
-            if f.stem == str(name_or_path) or f.stem == str(name_or_path).replace("-", "_"):
+    if not path.suffix and len(path.parts) == 1:
+        files = sorted(STUDIES.glob("*.toml"))
+        for f in files:
+            if f.stem == path.name:
+                return f
+        for f in files:
+            if _declared_name(f) == path.name:
                 return f
     known = ", ".join(sorted(f.stem for f in STUDIES.glob("*.toml")))
     raise StudyError(f"cannot read study file {path}: no such file, here or in {ROOT}; "
                      f"the studies of cosim/studies/: {known}")
+
+
+def _declared_name(path: Path) -> str | None:
+    """The ``name`` a study file declares (None if it cannot be read: load_study says why)."""
+    try:
+        return schema.read_toml(path, StudyError, what="study file").get("name")
+    except StudyError:
+        return None
+
+
+def study_dir(name_or_path: str | Path, results: str | Path = "results") -> Path:
+    """The folder ``cosim study NAME`` writes, for any NAME it takes:
+    ``results/studies/<the study's name>/``.
+
+    >>> study_dir("stability_map"), study_dir("stability-map")
+    (PosixPath('results/studies/stability-map'), PosixPath('results/studies/stability-map'))
+    """
+    return Path(results) / "studies" / load_study(name_or_path).name
 
 
 def load_study(name_or_path: str | Path) -> Study:
