@@ -1,5 +1,6 @@
-"""Command line of the foundation: ``python -m models [fig11|draw|all]``; ``python -m models
-plate [options]`` runs the FE plate's pipeline (models.plant.plate_offline)."""
+"""Command line of the foundation: ``python -m models [all|fig11|draw]`` (the options below);
+``python -m models plate [options]`` runs the FE plate's pipeline (models.plant.plate_offline)
+with its own options."""
 
 from __future__ import annotations
 
@@ -8,6 +9,14 @@ import json
 import sys
 from pathlib import Path
 
+#: every command, with its one line of help (``plate`` has its own options: plate --help)
+COMMANDS = {
+    "all": "fig11 and draw (the default)",
+    "fig11": "Fig 11's force-capability sweeps: CSVs, plot, summary.json in <out>/fig11/",
+    "draw": "the mechanism in 3-D at the nominal and the singular pose: <out>/mechanism/",
+    "plate": "the FE plate's pipeline: stiffness, modes, mesh drawing ([fe] extra; plate -h)",
+}
+
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -15,10 +24,12 @@ def main(argv: list[str] | None = None) -> int:
         from .plant.plate_offline import main as plate_main
 
         return plate_main(argv[1:])
-    ap = argparse.ArgumentParser(prog="python -m models", description=__doc__)
-    ap.add_argument("what", nargs="?", default="all", choices=["all", "fig11", "draw"],
-                    help="fig11: force-capability sweeps (CSV + plot); draw: 3-D picture; "
-                         "all (default): both")
+    ap = argparse.ArgumentParser(
+        prog="python -m models", description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="commands:\n" + "\n".join(f"  {k:7s} {v}" for k, v in COMMANDS.items()))
+    ap.add_argument("what", nargs="?", default="all", choices=list(COMMANDS),
+                    help="the command (all when none is given), listed below")
     ap.add_argument("--params", type=Path, default=None, help="parameter file (TOML)")
     ap.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     ap.add_argument("--step-deg", type=float, default=0.5, help="sweep step [deg]")

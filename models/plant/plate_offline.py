@@ -205,11 +205,15 @@ class MesherMissingError(ModelError, ImportError):
     """netgen/ngsolve are not installed (the optional [fe] extra)."""
 
 
-def require_mesher() -> None:
-    """Refuse, with how to install them, if netgen/ngsolve are missing."""
+def _has_mesher() -> bool:
     import importlib.util
 
-    if importlib.util.find_spec("ngsolve") is None or importlib.util.find_spec("netgen") is None:
+    return all(importlib.util.find_spec(m) is not None for m in ("ngsolve", "netgen"))
+
+
+def require_mesher() -> None:
+    """Refuse, with how to install them, if netgen/ngsolve are missing."""
+    if not _has_mesher():
         raise MesherMissingError('meshing a plate design needs netgen/ngsolve: pip install -e '
                                  '".[fe]" (the committed reduced bodies need neither)')
 
@@ -661,7 +665,6 @@ def main(argv: list[str] | None = None) -> int:
     reduce the plate design (cached), print its side stiffness, cross-talk, Fig 10 readings
     and lowest modes, and draw the mesh."""
     import argparse
-    import importlib.util
 
     from ..errors import ModelError
 
@@ -681,6 +684,10 @@ def main(argv: list[str] | None = None) -> int:
                          f"(models/params/{BODIES.name}/), for the plant and its FMU")
     args = ap.parse_args(argv)
     try:
+        if not args.no_draw and not _has_mesher():  # before anything is computed
+            raise MesherMissingError('drawing the mesh needs the [fe] extra (netgen/ngsolve): '
+                                     'pip install -e ".[fe]"; or --no-draw to print the '
+                                     'numbers of a committed or cached reduced body without it')
         over = {key: getattr(args, opt[2:].replace("-", "_")) for opt, key in _CLI_KEYS.items()
                 if getattr(args, opt[2:].replace("-", "_")) is not None}
         d = load_design(args.design, **over)
@@ -693,9 +700,6 @@ def main(argv: list[str] | None = None) -> int:
             path = red.save(body_path(d))
             print(f"wrote {path} ({path.stat().st_size} bytes)")
         if not args.no_draw:
-            if importlib.util.find_spec("netgen") is None:
-                raise ParameterError("drawing the mesh needs netgen (pip install -e "
-                                     "\".[fe]\"); use --no-draw")
             png = draw_mesh(d.refined(args.refine) if args.refine else d,
                             args.out / f"plate_mesh_{red.design_hash}.png")
             print(f"wrote {png}")
