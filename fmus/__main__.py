@@ -1,6 +1,6 @@
 """``python -m fmus build [--out DIR] [--force] [--no-plant]``: build the FMUs that are missing
 or out of date (the controller's and the trajectory source's FMI 2.0 and 3.0, the plant's),
-print their paths.
+print a line for each: what it is, its FMI version, built now or up to date, its path.
 
 ``python -m fmus reference`` rewrites the controller's reference result from models.control.
 """
@@ -21,26 +21,43 @@ def add_build_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-plant", action="store_true", help="skip the plant FMU")
 
 
+#: what each FMU of the build is: (key in build()'s table) -> (what, FMI version)
+FMUS = {
+    "controller_fmi2": ("controller (C99: the internal-force law, inverse kinematics)", "2.0"),
+    "controller_fmi3": ("controller (C99: the internal-force law, inverse kinematics)", "3.0"),
+    "trajectory_fmi2": ("trajectory source (C99: pose targets, load step, feedback on)", "2.0"),
+    "trajectory_fmi3": ("trajectory source (C99: pose targets, load step, feedback on)", "3.0"),
+    "plant_fmi2": ("plant (Exudyn multibody in Python, pythonfmu)", "2.0"),
+    "plant_fmi3": ("plant (Exudyn multibody in Python, pythonfmu3)", "3.0"),
+}
+
+
 def build(args: argparse.Namespace) -> int:
+    """Build what is missing or out of date; one line per FMU: what it is, its FMI version,
+    whether it was built now or was up to date, its path (last, for scripts)."""
     from .buildtools import DEFAULT_OUT, BuildError
     from .controller.build import ensure_controller_fmus
     from .trajectory.build import ensure_trajectory_fmus
 
-    out = args.out or DEFAULT_OUT
+    out = Path(args.out or DEFAULT_OUT)
+    before = {f: f.stat().st_mtime_ns for f in out.glob("*.fmu")}
     try:
-        paths = dict(ensure_controller_fmus(out, args.params, force=args.force))
+        paths = {f"controller_{k}": v
+                 for k, v in ensure_controller_fmus(out, args.params, force=args.force).items()}
         paths |= {f"trajectory_{k}": v
                   for k, v in ensure_trajectory_fmus(out, args.params, force=args.force).items()}
         if not args.no_plant:
             from .plant.build import ensure_plant_fmu
 
-            paths["plant"] = ensure_plant_fmu(out, force=args.force)
+            paths["plant_fmi2"] = ensure_plant_fmu(out, force=args.force)
             paths["plant_fmi3"] = ensure_plant_fmu(out, force=args.force, fmi_version=3)
     except BuildError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    for path in paths.values():
-        print(path)
+    for key, path in paths.items():
+        what, version = FMUS[key]
+        fresh = path.exists() and before.get(path) == path.stat().st_mtime_ns
+        print(f"{what:62s} FMI {version}  {'up to date' if fresh else 'built':10s}  {path}")
     return 0
 
 

@@ -15,6 +15,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
+from fmus.__main__ import FMUS
 from fmus.controller.build import CFLAGS, compiler, ensure_controller_fmus
 from fmus.controller.variables import (
     FORCE_INPUTS,
@@ -234,10 +235,18 @@ def test_python_m_fmus_build(tmp_path):
                           "--no-plant"], capture_output=True, text=True,
                          cwd=Path(__file__).resolve().parents[1])
     assert res.returncode == 0, res.stderr
-    paths = [Path(line) for line in res.stdout.split()]
+    lines = res.stdout.splitlines()
+    paths = [Path(line.split()[-1]) for line in lines]
     assert [p.name for p in paths] == ["Controller_fmi2.fmu", "Controller_fmi3.fmu",
                                        "Trajectory_fmi2.fmu", "Trajectory_fmi3.fmu"]
     assert all(p.exists() for p in paths)
+    assert all(line.startswith(f"{what:62s} FMI {version}  ")  # what it is, its FMI
+               for line, (what, version) in zip(lines, list(FMUS.values())[:4], strict=True))
+    assert all(" built " in line for line in lines)  # a new folder: each one built now
+    again = subprocess.run([sys.executable, "-m", "fmus", "build", "--out", str(tmp_path),
+                            "--no-plant"], capture_output=True, text=True,
+                           cwd=Path(__file__).resolve().parents[1])
+    assert all(" up to date " in line for line in again.stdout.splitlines())
 
 
 def test_build_command_calls_the_plant_build(tmp_path, monkeypatch, capsys):
@@ -253,8 +262,10 @@ def test_build_command_calls_the_plant_build(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(plant_build, "ensure_plant_fmu", ensure_plant_fmu)
     assert main(["build", "--out", str(tmp_path)]) == 0
     assert calls == [(tmp_path, 2), (tmp_path, 3)]  # the plant in FMI 2.0 and 3.0
-    assert capsys.readouterr().out.split()[-2:] == [str(tmp_path / "Plant.fmu"),
+    plant = capsys.readouterr().out.splitlines()[-2:]
+    assert [line.split()[-1] for line in plant] == [str(tmp_path / "Plant.fmu"),
                                                     str(tmp_path / "Plant_fmi3.fmu")]
+    assert "plant (Exudyn" in plant[0] and "FMI 2.0" in plant[0] and "FMI 3.0" in plant[1]
     calls.clear()
     assert main(["build", "--out", str(tmp_path), "--no-plant"]) == 0
     assert calls == []
