@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -173,6 +174,11 @@ def ffmpeg() -> str | None:
     return imageio_ffmpeg.get_ffmpeg_exe()
 
 
+#: why there is no MP4, and the way to one
+NO_FFMPEG = ('MP4 needs ffmpeg: none on the PATH and the [video] extra (imageio-ffmpeg) is not '
+             'installed: pip install -e ".[video]"')
+
+
 def _writer(path: Path, fps: float):
     import matplotlib
     from matplotlib.animation import FFMpegWriter, PillowWriter
@@ -182,8 +188,7 @@ def _writer(path: Path, fps: float):
     if path.suffix.lower() == ".mp4":
         exe = ffmpeg()
         if exe is None:
-            raise AnimationError(f"{path}: MP4 needs ffmpeg: none on the PATH and imageio-ffmpeg "
-                                 f"is not installed (pip install imageio-ffmpeg); GIF works")
+            raise AnimationError(f"{path}: {NO_FFMPEG}; GIF works")
         matplotlib.rcParams["animation.ffmpeg_path"] = exe
         return FFMpegWriter(fps=fps, codec="h264")  # matplotlib evens the size, yuv420p
     raise AnimationError(f"{path}: the animation is written as .gif or .mp4, "
@@ -200,12 +205,15 @@ def default_outputs(run: RecordedRun) -> list[Path]:
 
 def animate(run_dir, out: list[Path] | Path | None = None, fps: float = 12.5, dpi: int = 80,
             progress: bool = True, max_frames: int | None = None) -> list[Path]:
-    """Write the animation(s) of the run in ``run_dir``; returns the files written."""
+    """Write the animation(s) of the run in ``run_dir``; returns the files written. With
+    the default outputs and no ffmpeg, says on stderr that the MP4 is skipped and why."""
     from contextlib import ExitStack
 
     run = load_run(run_dir)
     check_animatable(run)
     outs = default_outputs(run) if out is None else [Path(o) for o in np.atleast_1d(out)]
+    if out is None and not any(o.suffix == ".mp4" for o in outs):
+        print(f"{run.name}: GIF only, no MP4: {NO_FFMPEG}", file=sys.stderr)
     writers = [(_writer(o, fps), o) for o in outs]  # all checked before any frame
     rows = frame_rows(run.series["time"], fps)[:max_frames]
     anim = Animator(run)

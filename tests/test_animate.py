@@ -93,6 +93,20 @@ def test_an_mp4_is_written_when_ffmpeg_is_there(run, tmp_path):
     assert out.stat().st_size > 1000
 
 
+def test_without_ffmpeg_the_default_animation_says_the_mp4_is_skipped_and_why(
+        run, tmp_path, monkeypatch, capsys):
+    import cosim.animate
+
+    for f in ("run.json", "timeseries.csv"):
+        shutil.copy(run.path / f, tmp_path)
+    monkeypatch.setattr(cosim.animate, "ffmpeg", lambda: None)
+    (out,) = animate(tmp_path, dpi=40, progress=False, max_frames=2)
+    assert out == tmp_path / "fig13a.gif"
+    err = capsys.readouterr().err
+    assert "fig13a: GIF only, no MP4: MP4 needs ffmpeg" in err
+    assert 'the [video] extra (imageio-ffmpeg) is not installed: pip install -e ".[video]"' in err
+
+
 def test_a_run_recorded_without_the_joints_is_refused_with_the_way_out(run, tmp_path):
     d = tmp_path / "old"
     d.mkdir()
