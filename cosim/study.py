@@ -247,15 +247,19 @@ def run_study(study: Study, out_dir: str | Path, scheduler: str | None = None,
     ``scheduler``: address of an existing Dask scheduler; default a LocalCluster with
     ``n_workers`` single-threaded worker processes (default: one per core). ``limit``
     runs at most that many missing points (to split a study, and in tests).
-    ``connect_timeout`` [s]: how long to try to reach ``scheduler`` before a StudyError.
+    ``connect_timeout`` [s]: how long to try to reach ``scheduler`` before a StudyError
+    (tried even when every point is done: the address is checked, not ignored).
     ``retry_failed``: compute the failed points again. Ctrl-C raises StudyInterrupted.
     """
     out = Path(out_dir)
     pts = out / "points"
     fmus, model = _model(study)
     work = _work(study, pts, model, retry_failed, limit)
-    # connect before anything is written: an unreachable scheduler leaves no trace
-    client, cluster = connect(scheduler, n_workers, connect_timeout) if work else (None, None)
+    # connect before anything is written: an unreachable scheduler leaves no trace. A named
+    # scheduler is reached even when no point is left, so that a wrong address is said, not
+    # hidden by a finished study; a local cluster starts only for work
+    reach = work or scheduler is not None
+    client, cluster = connect(scheduler, n_workers, connect_timeout) if reach else (None, None)
     pool = None
     try:
         pts.mkdir(parents=True, exist_ok=True)

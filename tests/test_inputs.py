@@ -83,6 +83,23 @@ def test_an_unreachable_scheduler_is_one_line_within_the_timeout(capsys, tmp_pat
     assert time.perf_counter() - t0 < 20, err
 
 
+def test_an_unreachable_scheduler_is_said_for_a_finished_study_too(capsys, tmp_path):
+    f = tmp_path / "one.toml"
+    f.write_text('name = "one"\nrunner = "loop-model"\n[fixed]\nsample_period_s = 0.02\n'
+                 'k_side_n_per_mm = 3.5\nsamples = 40\n[grid]\nk_internal_n_per_mm = [15.0]\n')
+    results = tmp_path / "results"
+    assert main(["--results", str(results), "--no-progress", "study", str(f),
+                 "--workers", "1"]) == 0
+    files = {p: p.read_bytes() for p in results.rglob("*") if p.is_file()}
+    capsys.readouterr()
+    assert main(["--results", str(results), "study", str(f), "--scheduler",
+                 "tcp://127.0.0.1:9", "--connect-timeout", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: cannot reach the Dask scheduler at 'tcp://127.0.0.1:9' "
+                          "within 1 s") and err.count("\n") == 1, err
+    assert {p: p.read_bytes() for p in results.rglob("*") if p.is_file()} == files
+
+
 def test_a_scenario_with_an_unreachable_start_is_refused(capsys, tmp_path):
     f = tmp_path / "far.toml"
     f.write_text(SCENARIO.format(name="far") + "start = [0, 0, 300, 0, 0, 0]\n")
