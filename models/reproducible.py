@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -73,10 +74,12 @@ def column(values: Iterable[float], digits: int) -> list[str]:
             for x in v]
 
 
-def save_figure(fig, path: str | Path, **kwargs) -> Path:
-    """``fig.savefig`` without the version stamp, so equal pixels give equal bytes."""
-    path = Path(path)
-    if path.suffix.lower() == ".png":
+def save_figure(fig, path, **kwargs):
+    """``fig.savefig`` to a path or a file object without the version stamp, so equal
+    pixels give equal bytes; returns ``path``."""
+    named = isinstance(path, str | os.PathLike)
+    fmt = kwargs.get("format") or (Path(path).suffix[1:] if named else "") or "png"
+    if fmt.lower() == "png":
         kwargs.setdefault("metadata", PNG_METADATA)
     fig.savefig(path, **kwargs)
     return path

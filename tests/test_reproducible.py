@@ -58,3 +58,20 @@ def test_numbers_are_rounded_relative_to_their_scale():
 def test_summary_json_floats_at_the_given_digits(tmp_path):
     path = write_json(tmp_path / "s.json", {"a": [29.727362782684686, 2], "b": {"c": 1 / 3}}, 6)
     assert json.loads(path.read_text()) == {"a": [29.7274, 2], "b": {"c": 0.333333}}
+
+
+def test_a_figure_into_a_buffer_has_no_version_stamp_either():
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from models.reproducible import save_figure
+
+    fig = plt.figure(figsize=(1, 1))
+    buf = save_figure(fig, io.BytesIO(), dpi=20)
+    plt.close(fig)
+    buf.seek(0)
+    assert "Software" not in Image.open(buf).info

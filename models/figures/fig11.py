@@ -85,10 +85,11 @@ def plot(results: list[SweepResult], path: Path, singular_deg: dict[str, float])
 
     styles = dict(zip(WRENCH_NAMES, ["C0-", "C1-", "C2-", "C0--", "C1--", "C2--"], strict=True))
     fig, axes = plt.subplots(len(results), 3, figsize=(15, 4.2 * len(results)), squeeze=False)
-    for row, res in zip(axes, results, strict=True):
+    for r, (row, res) in enumerate(zip(axes, results, strict=True)):
         sym = "\\eta" if res.name == "eta" else "\\zeta"
-        for ax, vals, title in ((row[0], res.nonredundant, "(a) non-redundant (6 actuators)"),
-                                (row[1], res.redundant, "(b) redundant (9 actuators)")):
+        la, lb, lc = (f"({chr(ord('a') + 3 * r + k)})" for k in range(3))  # one per panel
+        for ax, vals, title in ((row[0], res.nonredundant, f"{la} non-redundant (6 actuators)"),
+                                (row[1], res.redundant, f"{lb} redundant (9 actuators)")):
             norm = SweepResult.normalised(vals)
             for k, n in enumerate(WRENCH_NAMES):
                 lw = 2.4 if n == ("t_oy" if res.name == "eta" else "t_oz") else 1.3
@@ -107,7 +108,7 @@ def plot(results: list[SweepResult], path: Path, singular_deg: dict[str, float])
         row[2].set_yscale("symlog", linthresh=100)
         row[2].set_xlabel(f"${sym}$ [deg]")
         row[2].set_ylabel("redundant / non-redundant - 1 [%]")
-        row[2].set_title("(c) gain of translational force by redundancy")
+        row[2].set_title(f"{lc} gain of translational force by redundancy")
         row[2].grid(alpha=0.3, which="both")
         row[2].legend(fontsize=8)
     fig.suptitle("Fig 11 reproduced: pure force/moment capability, |tau| <= 1.3 N m on every "
