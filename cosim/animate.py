@@ -105,9 +105,14 @@ class Animator:
         self.peak_torque = self.p.actuators.peak_torque
         self.fig = plt.figure(figsize=figsize)
         self.ax = self.fig.add_axes((-0.02, 0.25, 0.86, 0.72), projection="3d")
-        cax = self.fig.add_axes((0.91, 0.36, 0.022, 0.5))
-        bar = self.fig.colorbar(ScalarMappable(self.norm, self.cmap), cax=cax)
-        bar.set_label("internal force on the side [N] (compression > 0)", fontsize=8)
+        # the colour bar lies across the top right, its label above it: upright beside the
+        # 3-D box it sat next to the z axis's label and read as "z [mm]"
+        cax = self.fig.add_axes((0.56, 0.895, 0.38, 0.02))
+        bar = self.fig.colorbar(ScalarMappable(self.norm, self.cmap), cax=cax,
+                                orientation="horizontal")
+        bar.set_label("side colour: internal force [N] (compression > 0)", fontsize=8,
+                      labelpad=2)
+        bar.ax.xaxis.set_label_position("top")
         bar.ax.tick_params(labelsize=7)
         self.strip = self.fig.add_axes((0.1, 0.07, 0.78, 0.17))
         self._strip()

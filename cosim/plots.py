@@ -27,7 +27,7 @@ def _plt():
 _STYLES = {"f_i1": ("C0", "-", 2.2), "f_i2": ("C1", "--", 1.4), "f_i3": ("C2", ":", 1.6)}
 
 
-def _forces(ax, res, title):
+def _forces(ax, res, title, legend: bool = True):
     for n in INTERNAL:
         colour, ls, lw = _STYLES[n]
         ax.plot(res["time"], res[f"plant.{n}"], color=colour, ls=ls, lw=lw,
@@ -35,7 +35,24 @@ def _forces(ax, res, title):
     ax.set_ylabel("internal force [N]")
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    if legend:
+        ax.legend(fontsize=8, loc="best")
+
+
+def _legend_on_top(fig, ax, y: float) -> None:
+    """One legend for panels that share their lines' styles, in a row under the title at
+    height ``y`` (figure fraction): outside every axes, it covers no curve."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center", bbox_to_anchor=(0.5, y), ncol=len(labels),
+               fontsize=9, frameon=False)
+
+
+def _span(runs, pad: float = 0.1) -> tuple[float, float]:
+    """y limits holding every internal-force channel of ``runs``, with ``pad`` of the range."""
+    v = np.concatenate([r[f"plant.{n}"] for r in runs for n in INTERNAL])
+    lo, hi = float(v.min()), float(v.max())
+    d = pad * max(hi - lo, 1e-3)
+    return lo - d, hi + d
 
 
 def _eta(ax, sc: Scenario, res):
@@ -74,20 +91,27 @@ def plot_run(sc: Scenario, res, path: Path) -> Path:
 
 
 def plot_fig13(runs: list[tuple[Scenario, np.ndarray]], path: Path) -> Path:
-    """Fig 13 (a), (b), (c): internal forces, tilt and height error, one column each."""
+    """Fig 13 (a), (b), (c): internal forces, tilt and height error, one column each.
+
+    (a)'s internal forces reach tens of newtons where (b)'s and (c)'s stay within a few: (a)
+    has its own force scale, (b) and (c) share a zoomed one, so that they compare with each
+    other; the panel titles say so.
+    """
     plt = _plt()
-    fig, axes = plt.subplots(3, len(runs), figsize=(5 * len(runs), 8.5), sharex=True,
+    fig, axes = plt.subplots(3, len(runs), figsize=(5 * len(runs), 8.8), sharex=True,
                              squeeze=False, gridspec_kw={"height_ratios": [1.4, 1, 0.8]})
-    lim = max(float(np.abs(np.column_stack([r[f"plant.{n}"] for n in INTERNAL])).max())
-              for _, r in runs)
+    shared = _span([r for _, r in runs[1:]]) if len(runs) > 1 else None
     for col, (sc, res) in enumerate(runs):
-        _forces(axes[0, col], res, f"({'abc'[col]}) {sc.description}")
-        axes[0, col].set_ylim(-1.1 * lim, 1.1 * lim)
+        scale = "its own force scale" if col == 0 else "force scale zoomed, the same in (b) and (c)"
+        _forces(axes[0, col], res, f"({'abc'[col]}) {sc.description}\n({scale})",
+                legend=False)
+        axes[0, col].set_ylim(*(_span([res]) if col == 0 or shared is None else shared))
         _eta(axes[1, col], sc, res)
         _height(axes[2, col], sc, res)
     fig.suptitle("Fig 13 reproduced: from the Fig 2(a) singular pose to the neutral pose, "
-                 "payload 1 kg", fontsize=11)
-    fig.tight_layout()
+                 "payload 1 kg", fontsize=11, y=0.99)
+    fig.tight_layout(rect=(0, 0, 1, 0.965))
+    _legend_on_top(fig, axes[0, 0], 0.952)
     save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
@@ -96,16 +120,17 @@ def plot_fig13(runs: list[tuple[Scenario, np.ndarray]], path: Path) -> Path:
 def plot_fig12(runs: list[tuple[Scenario, np.ndarray]], path: Path) -> Path:
     """Fig 12 (a), (b), (c): internal forces after the disturbance for each k."""
     plt = _plt()
-    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 3.9), squeeze=False)
     for col, (sc, res) in enumerate(runs):
-        _forces(axes[0, col], res, f"({'abc'[col]}) k_i = {sc.k_internal_n_per_mm:g} N/mm")
+        _forces(axes[0, col], res, f"({'abc'[col]}) k_i = {sc.k_internal_n_per_mm:g} N/mm",
+                legend=False)
         axes[0, col].axvline(sc.feedback_on_s, color="0.5", ls=":", lw=0.8,
                              label="feedback on")
-        axes[0, col].legend(fontsize=8, loc="upper right")
         axes[0, col].set_xlabel("time [s]")
     fig.suptitle("Fig 12 reproduced: internal force response to the feedback switched on",
-                 fontsize=11)
-    fig.tight_layout()
+                 fontsize=11, y=0.985)
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
+    _legend_on_top(fig, axes[0, 0], 0.885)
     save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path

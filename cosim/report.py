@@ -49,6 +49,7 @@ img.figure { display: block; margin: 8px 0 2px 0; border: 1px solid #ddd; }
 figure { margin: 0 0 12px 0; } figcaption { font-size: 12px; color: #555; }
 .note { font-size: 13px; color: #555; }
 code, pre { font-size: 12px; }
+pre { white-space: pre-wrap; overflow-wrap: anywhere; }  /* long lines wrap, never sideways */
 """
 
 

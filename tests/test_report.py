@@ -4,6 +4,7 @@ import json
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ needs_chromium = pytest.mark.skipif(
     CHROMIUM is None, reason="no chromium on the PATH: apt-get install chromium (Debian's "
                              "package; .ci/run installs it) to open the reports in a browser")
 WINDOW = (1200, 2000)
+ROOT = Path(__file__).resolve().parents[1]
 
 FAULT = """name = "fault"
 description = "a load no plant survives, at 0.3 s"
@@ -86,7 +88,8 @@ window.addEventListener("load", () => {
   console.log("LAYOUT " + JSON.stringify({
     figures: [...document.querySelectorAll("img.figure")].map(i =>
       Object.assign(box(i), {loaded: i.complete && i.naturalWidth > 0})),
-    status: st ? Object.assign(box(st), {text: st.textContent}) : null}));
+    status: st ? Object.assign(box(st), {text: st.textContent}) : null,
+    width: {page: document.documentElement.scrollWidth, window: window.innerWidth}}));
 });
 </script>"""
 
@@ -176,6 +179,18 @@ def test_the_index_links_the_reports_and_puts_failures_first(results):
     assert page.index('class="banner failed"') < page.index("<table")
     assert "1 of 3 runs FAILED, 1 not run (absent)" in page
     assert 'href="fig13a/report.html"' in page and 'href="fault/report.html"' in page
+
+
+@needs_chromium
+def test_the_index_wraps_its_long_summary_lines_instead_of_overflowing(tmp_path):
+    """The main job's summary (its payload line is ~200 characters) inside the window."""
+    res = tmp_path / "results"
+    res.mkdir()
+    shutil.copy(ROOT / "results" / "summary.txt", res)
+    assert max(len(line) for line in (res / "summary.txt").read_text().splitlines()) > 150
+    img, layout, errors = render(index_page(res, []), tmp_path)
+    assert errors == []
+    assert layout["width"]["page"] <= layout["width"]["window"] == WINDOW[0], layout["width"]
 
 
 # --- studies -------------------------------------------------------------------------------
