@@ -66,7 +66,7 @@ def test_an_installed_copy_builds_every_fmu_from_any_folder(tmp_path):
 
     res = _run([venv / "bin" / "cosim", "build"], cwd=work, env=env)
     out = tmp_path / "cache" / "redundant-pm-cosim" / "fmus"
-    paths = [Path(line) for line in res.stdout.split()]
+    paths = [Path(line.split()[-1]) for line in res.stdout.splitlines()]  # the path is last
     assert [p.name for p in paths] == BUILT
     assert all(p.parent == out and p.stat().st_size > 0 for p in paths), paths
     assert not list(purelib.rglob("*.fmu")) and not (purelib / "build").exists()

@@ -12,7 +12,8 @@ Two simulations, in-process (the plant's own stepper, the controller's law in Py
   peak torque, and each swing gearhead's torque against its static friction level (the
   torque at which it breaks loose).
 
-``summary.json`` holds the numbers the README quotes.
+``summary.json`` holds the numbers the README quotes, at 6 significant digits: the stick-slip
+amplifies round-off (:mod:`models.reproducible`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from models.parameters import load_params
 from models.plant.drive_bench import DriveBench
 from models.plant.params import load_plant_params
 from models.plant.stepper import PlantStepper
+from models.reproducible import SIMULATION_DIGITS, rounded
 from models.schema import N_PER_MM
 from models.signals import JOINTS
 
@@ -267,5 +269,6 @@ def make(out: Path) -> dict:
                          "held_motion_deg": dict(zip([f"{f:g}" for f in dd["fractions"]],
                                                      dd["moved_deg"].tolist(), strict=True))},
                "fig13a": nums}
-    write_text(out / "summary.json", json.dumps(summary, indent=2))
+    summary = rounded(summary, SIMULATION_DIGITS)  # its stick-slip amplifies round-off
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
