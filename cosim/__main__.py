@@ -20,7 +20,7 @@ PAPER_SET = ("fig13a", "fig13b", "fig13c", "fig13c_integral", "fig12", "payload"
 
 
 def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
-    from .engine.master import CosimError
+    from .engine.master import CosimError, RunInterrupted
     from .engine.run import ensure_fmus, run_scenario
     from .engine.scenario import load_scenario
     from .report.html import run_report
@@ -34,6 +34,10 @@ def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
         except CosimError:
             print(f"report of the failed run: {run_report(results / sc.name)}")
             raise
+        except RunInterrupted as exc:
+            finished = (f"; finished and written before it: {', '.join(done)}" if done
+                        else "")
+            raise RunInterrupted(f"{exc}{finished}", exc.time) from None
         run_report(r.out_dir)
         done[sc.name] = (sc, r)
         print(f"{sc.name}: internal force rms after the move "
@@ -320,14 +324,18 @@ def main(argv: list[str] | None = None) -> int:
     ap = _parser()
     args = ap.parse_args(argv)
 
-    from fmus.buildtools import BuildError
+    try:
+        from fmus.buildtools import BuildError
 
-    from .engine.master import CosimError
-    from .engine.scenario import ScenarioError
-    from .engine.validate import PackageError
-    from .handoff.export import ExportError
-    from .report.animate import AnimationError
-    from .study.study import StudyError, StudyInterrupted
+        from .engine.master import CosimError
+        from .engine.scenario import ScenarioError
+        from .engine.validate import PackageError
+        from .handoff.export import ExportError
+        from .report.animate import AnimationError
+        from .study.study import StudyError, StudyInterrupted
+    except KeyboardInterrupt:  # Ctrl-C while the modules load: nothing ran yet
+        print("interrupted: nothing ran", file=sys.stderr)
+        return 130
 
     try:
         return args.func(args)
@@ -345,8 +353,8 @@ def main(argv: list[str] | None = None) -> int:
     except StudyInterrupted as exc:
         print(exc, file=sys.stderr)
         return 130
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # Ctrl-C: what was kept, not a failure
+        print(f"interrupted: {exc}" if str(exc) else "interrupted", file=sys.stderr)
         return 130
 
 

@@ -30,7 +30,10 @@ time and the FMI function, with everything recorded up to it in ``error.partial`
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,6 +56,32 @@ class CosimError(RuntimeError):
         super().__init__(message)
         self.partial = partial
         self.time = time
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) stopped a run between two grid steps; ``time`` [s] is where."""
+
+    def __init__(self, message: str, time: float = math.nan):
+        super().__init__(message)
+        self.time = time
+
+
+@contextlib.contextmanager
+def _sigint_between_steps():
+    """While a run steps its FMUs, SIGINT only raises a flag (a list with one item): a
+    KeyboardInterrupt raised inside the plant FMU's Python would reach its error policy and
+    read as a plant failure. The master checks the flag between grid steps. Only in the main
+    thread, and only where SIGINT has Python's default handler (a host's own is kept)."""
+    flag: list[int] = []
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield flag
+        return
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: flag.append(signum))
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @dataclass(frozen=True)
@@ -243,12 +272,20 @@ class Master:
         #: them ("setup") and in the whole run ("total")
         self.timing = {c.name: 0.0 for c in self.components}
         t_start = perf_counter()
-        data = np.zeros((n + 1, len(record)))
         slaves: dict[str, FMUSlave] = {}
+        with _sigint_between_steps() as interrupted:
+            return self._run(t_end, inputs, record, progress, h, ratios, n, t_start,
+                             slaves, interrupted)
+
+    def _run(self, t_end, inputs, record, progress, h, ratios, n, t_start, slaves,
+             interrupted) -> np.ndarray:
+        data = np.zeros((n + 1, len(record)))
         rows = 0  # rows of data really recorded: a failure keeps exactly these
         try:
             for c in self.components:
                 slaves[c.name] = _open(c, 0.0, t_end)
+                if interrupted:
+                    raise RunInterrupted("interrupted while the FMUs were instantiated", 0.0)
             plan = self._plan(slaves, record)
             self.timing["setup"] = perf_counter() - t_start  # instantiation, initialization
             values = np.array([self._initial_value(src, slaves, inputs) for src in plan.sources])
@@ -261,6 +298,11 @@ class Master:
                 rows = k + 2
                 if bar is not None:
                     bar.update(1)
+                if interrupted:
+                    if bar is not None:
+                        bar.close()
+                    raise RunInterrupted(f"interrupted at t = {(k + 1) * h:.6g} s",
+                                         (k + 1) * h)
             if bar is not None:
                 bar.close()
             self.timing["total"] = perf_counter() - t_start

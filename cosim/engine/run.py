@@ -29,7 +29,7 @@ from models.parameters import load_params
 from models.signals import INTERNAL, JOINTS, POSE, POSE_UNITS, WRENCH, torques
 
 from .atomic import staged_folder, write_file, write_text
-from .master import INPUTS, Component, Connection, CosimError, Master
+from .master import INPUTS, Component, Connection, CosimError, Master, RunInterrupted
 from .scenario import Scenario, quintic
 
 RECORD = ([f"plant.{n}" for n in POSE] + [f"plant.{n}" for n in INTERNAL]
@@ -219,6 +219,10 @@ def run_scenario(sc: Scenario, results: Path = Path("results"), fmus=None, fmi_v
         kept = (f"what was recorded up to t = {part['time'][-1]:.3f} s is in {out}"
                 if len(part) else f"nothing was recorded; the error is in {out / 'run.json'}")
         raise CosimError(f"scenario {sc.name!r} failed: {exc}; {kept}", part, exc.time) from exc
+    except RunInterrupted as exc:  # nothing of it is written: an earlier run stays whole
+        before = f"the earlier {out} is unchanged" if out.exists() else f"no {out} was made"
+        raise RunInterrupted(f"scenario {sc.name!r} {exc}, not written ({before})",
+                             exc.time) from None
     mets = metrics(sc, res, p.actuators.peak_torque)
     from .plots import plot_run
 
