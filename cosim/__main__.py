@@ -20,7 +20,7 @@ PAPER_SET = ("fig13a", "fig13b", "fig13c", "fig13c_integral", "fig12", "payload"
 
 
 def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
-    from .engine.master import CosimError
+    from .engine.master import CosimError, RunInterrupted
     from .engine.run import ensure_fmus, run_scenario
     from .engine.scenario import load_scenario
     from .report.html import run_report
@@ -34,6 +34,10 @@ def _run(names, results: Path, fmi_version: int, progress: bool) -> dict:
         except CosimError:
             print(f"report of the failed run: {run_report(results / sc.name)}")
             raise
+        except RunInterrupted as exc:
+            finished = (f"; finished and written before it: {', '.join(done)}" if done
+                        else "")
+            raise RunInterrupted(f"{exc}{finished}", exc.time) from None
         run_report(r.out_dir)
         done[sc.name] = (sc, r)
         print(f"{sc.name}: internal force rms after the move "
@@ -67,6 +71,7 @@ def _export(args) -> int:
 
 def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
               animations: bool = True) -> Path:
+    from .engine.atomic import write_text
     from .engine.master import CosimError
     from .engine.plots import plot_fig12, plot_fig13
     from .engine.scenario import load_scenario
@@ -84,7 +89,7 @@ def paper_set(results: Path, fmi_version: int = 2, progress: bool = True,
     fig12 = [(sc, r.series) for name, (sc, r) in done.items() if name.startswith("fig12_")]
     plot_fig12(fig12, results / "fig12.png")
     text = summary_text({n: (sc, r.series, r.metrics) for n, (sc, r) in done.items()})
-    (results / "summary.txt").write_text(text)
+    write_text(results / "summary.txt", text)
     print(text)
     if animations:
         from .report.animate import animate_runs
@@ -290,7 +295,8 @@ def _parser() -> argparse.ArgumentParser:
     add_build_arguments(b)
     s = sub.add_parser("study", help="run a parameter study on Dask (by name or file)")
     s.set_defaults(func=_study_cmd)
-    s.add_argument("study", help="a study of cosim/studies/ (stability-map) or a study file")
+    s.add_argument("study", help="a study of cosim/studies/ by its name or its folder's "
+                   "(stability_map or stability-map: cosim list), or a study file")
     s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     s.add_argument("--connect-timeout", type=float, default=10.0,
                    help="seconds to reach the scheduler before giving up (10)")
@@ -312,7 +318,8 @@ def _parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="(re)make the HTML report of a run or a study, or the "
                         "index of a folder of runs, from the recorded files")
     rp.set_defaults(func=_report_cmd)
-    rp.add_argument("path", help="run or study folder (or a run or study name)")
+    rp.add_argument("path", help="run or study folder, a run name, or any study name that "
+                    "cosim study takes (stability_map or stability-map)")
     rp.add_argument("--animate", action="store_true", help="animate a run first if it has no GIF")
     return ap
 
@@ -321,27 +328,37 @@ def main(argv: list[str] | None = None) -> int:
     ap = _parser()
     args = ap.parse_args(argv)
 
-    from fmus.buildtools import BuildError
+    try:
+        from fmus.buildtools import BuildError
 
-    from .engine.master import CosimError
-    from .engine.scenario import ScenarioError
-    from .handoff.export import ExportError
-    from .report.animate import AnimationError
-    from .study.study import StudyError, StudyInterrupted
+        from .engine.master import CosimError
+        from .engine.scenario import ScenarioError
+        from .engine.validate import PackageError
+        from .handoff.export import ExportError
+        from .report.animate import AnimationError
+        from .study.study import StudyError, StudyInterrupted
+    except KeyboardInterrupt:  # Ctrl-C while the modules load: nothing ran yet
+        print("interrupted: nothing ran", file=sys.stderr)
+        return 130
 
     try:
         return args.func(args)
     except _UsageError as exc:
         ap.error(str(exc))
     except (ScenarioError, StudyError, CosimError, AnimationError, ExportError, BuildError,
-            FileNotFoundError) as exc:
+            PackageError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a full disk, a read-only folder: one line naming the file
+        from .engine.atomic import os_error_line
+
+        print(f"error: {os_error_line(exc)}", file=sys.stderr)
         return 2
     except StudyInterrupted as exc:
         print(exc, file=sys.stderr)
         return 130
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # Ctrl-C: what was kept, not a failure
+        print(f"interrupted: {exc}" if str(exc) else "interrupted", file=sys.stderr)
         return 130
 
 

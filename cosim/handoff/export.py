@@ -36,9 +36,11 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..engine.atomic import write_file
 from ..engine.master import Component, Connection, _split
 from ..engine.scenario import Scenario
 from ..engine.ssp import grid_step, write_ssp
+from ..engine.validate import check_fmu
 
 
 class ExportError(ValueError):
@@ -104,6 +106,8 @@ def container_fmu(path: Path, components: Sequence[Component],
     node = AssemblyNode(path.name, step_size=h, mt=False, sequential=coupling == "gauss-seidel",
                         auto_link=False, auto_input=False, auto_output=False,
                         auto_parameter=False, auto_local=False)
+    for c in components:  # a damaged FMU is one line here, not a zipfile traceback inside
+        check_fmu(c.fmu, f"component {c.name!r}: FMU {c.fmu}")
     with tempfile.TemporaryDirectory(prefix="container-") as tmp:
         work = Path(tmp)
         for c in components:
@@ -134,7 +138,7 @@ def container_fmu(path: Path, components: Sequence[Component],
             toolbox.setLevel(level)
         finish_container(work / path.name, components, record, stop_time, description)
         path.parent.mkdir(parents=True, exist_ok=True)
-        shutil.move(work / path.name, path)
+        write_file(path, lambda tmp: shutil.copyfile(work / path.name, tmp))  # whole or none
     return path
 
 

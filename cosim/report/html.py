@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..engine.atomic import write_text
 from ..engine.recorded import RecordedRun, load_run
 from ..engine.run import INTERNAL, JOINTS
 
@@ -49,6 +50,7 @@ img.figure { display: block; margin: 8px 0 2px 0; border: 1px solid #ddd; }
 figure { margin: 0 0 12px 0; } figcaption { font-size: 12px; color: #555; }
 .note { font-size: 13px; color: #555; }
 code, pre { font-size: 12px; }
+pre { white-space: pre-wrap; overflow-wrap: anywhere; }  /* long lines wrap, never sideways */
 """
 
 
@@ -130,7 +132,7 @@ def _page(title: str, body: list[str]) -> str:
 
 
 def _write(path: Path, title: str, body: list[str]) -> Path:
-    path.write_text(_page(title, body), encoding="utf-8")
+    write_text(path, _page(title, body))
     return path
 
 
@@ -493,5 +495,24 @@ def report(path, results: Path = Path("results")) -> Path:
         for r in runs:
             run_report(path / r)
         return index_page(path, runs, f"Runs in {path}")
+    folder = _study_folder(path, results)
+    if folder is not None:
+        if (folder / "study.json").is_file():
+            return study_report(folder)
+        raise FileNotFoundError(f"{path}: the study's folder {folder} has no study.json: not "
+                                f"run yet (cosim study {path} runs it)")
     raise FileNotFoundError(f"{path}: neither a run (run.json), a study (study.json) nor a "
-                            f"folder of runs")
+                            f"folder of runs; nor a study name (cosim list lists them)")
+
+
+def _study_folder(name: Path, results: Path) -> Path | None:
+    """Where ``cosim study NAME`` writes, if ``name`` is a study it takes (its file's stem,
+    its name, or its file), else None."""
+    from ..study.study import StudyError, study_dir
+
+    if name.is_dir():
+        return None
+    try:
+        return study_dir(name, results)
+    except StudyError:
+        return None

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from .design import BODIES, load_design
-from .mesh import draw_mesh
+from .mesh import MesherMissingError, _has_mesher, draw_mesh
 from .reduce import reduce_plate
 from .reduced import body_path
 from .stiffness import report
@@ -24,7 +24,6 @@ def main(argv: list[str] | None = None) -> int:
     reduce the plate design (cached), print its side stiffness, cross-talk, Fig 10 readings
     and lowest modes, and draw the mesh."""
     import argparse
-    import importlib.util
 
     from ...errors import ModelError
 
@@ -44,6 +43,10 @@ def main(argv: list[str] | None = None) -> int:
                          f"(models/params/{BODIES.name}/), for the plant and its FMU")
     args = ap.parse_args(argv)
     try:
+        if not args.no_draw and not _has_mesher():  # before anything is computed
+            raise MesherMissingError('drawing the mesh needs the [fe] extra (netgen/ngsolve): '
+                                     'pip install -e ".[fe]"; or --no-draw to print the '
+                                     'numbers of a committed or cached reduced body without it')
         over = {key: getattr(args, opt[2:].replace("-", "_")) for opt, key in _CLI_KEYS.items()
                 if getattr(args, opt[2:].replace("-", "_")) is not None}
         d = load_design(args.design, **over)
@@ -56,9 +59,6 @@ def main(argv: list[str] | None = None) -> int:
             path = red.save(body_path(d))
             print(f"wrote {path} ({path.stat().st_size} bytes)")
         if not args.no_draw:
-            if importlib.util.find_spec("netgen") is None:
-                raise ParameterError("drawing the mesh needs netgen (pip install -e "
-                                     "\".[fe]\"); use --no-draw")
             png = draw_mesh(d.refined(args.refine) if args.refine else d,
                             args.out / f"plate_mesh_{red.design_hash}.png")
             print(f"wrote {png}")
