@@ -149,7 +149,12 @@ def _installed_tool(tool: str) -> None:
     mod = sys.modules.get(tool)
     if mod is None or whole(Path(mod.__file__).parent):
         return
-    for name in [n for n in sys.modules if n == tool or n.startswith(f"{tool}.")]:
+    # the tool's modules, and ours built on its classes (the builder checks the subclass)
+    ours = {f"fmus.plant.{Path(n).stem}" for n in RUNTIME if n not in ("__init__.py",
+                                                                       "variables.py")}
+    ours |= {f.script.stem for f in FLAVOURS.values()}
+    for name in [n for n in sys.modules
+                 if n == tool or n.startswith(f"{tool}.") or n in ours]:
         del sys.modules[name]
     sys.path[:] = [p for p in sys.path
                    if not (Path(p, tool, "__init__.py").exists() and not whole(Path(p, tool)))
