@@ -85,7 +85,7 @@ def build(out_dir, fmi_version: int = 2, runtime_cache: Path | None = None) -> P
         res = tree / "resources"
         (res / "requirements.txt").unlink(missing_ok=True)
         shutil.copy(HERE / "server.py", res / "plant_server.py")
-        compile_tree(res, "/plant-fmu/resources")
+        compile_tree(res)
         entries = sorted(p for p in tree.rglob("*") if p.is_file())
         path = out_dir / NAMES[fmi_version]
         with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:

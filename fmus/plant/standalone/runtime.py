@@ -142,21 +142,22 @@ def build_runtime(dest: Path) -> Path:
     # auditwheel's patched ones break when stripped)
     if shutil.which("strip"):
         subprocess.run(["strip", "--strip-debug", str(lib / libpython.name)], check=True)
-    compile_tree(dest, "/plant-python")
+    compile_tree(dest)
     for f in dest.rglob("*"):
         if f.is_file():
             f.chmod(0o755 if f == dest / "bin" / "python3" else 0o644)
     return dest
 
 
-def compile_tree(root: Path, shown_as: str) -> None:
+def compile_tree(root: Path) -> None:
     """Byte-compile every module under ``root`` (unchecked-hash .pyc: valid wherever the FMU
-    is unpacked, whatever the files' times; the same bytes on every build); the .pyc names
-    their source as ``shown_as``/... (Python shows the real path in tracebacks)."""
+    is unpacked, whatever the files' times; the same bytes on every build); the .pyc name
+    their source relative to ``root``, no machine path (Python shows the real path in
+    tracebacks)."""
     import compileall
     import py_compile
 
-    ok = compileall.compile_dir(str(root), quiet=2, stripdir=str(root), prependdir=shown_as,
+    ok = compileall.compile_dir(str(root), quiet=2, stripdir=str(root),
                                 invalidation_mode=py_compile.PycInvalidationMode.UNCHECKED_HASH,
                                 workers=1)
     if not ok:
@@ -188,4 +189,7 @@ def ensure_runtime(cache: Path) -> Path:
         if not target.exists():
             with tempfile.TemporaryDirectory(dir=cache, prefix=".plant-python-") as tmp:
                 build_runtime(Path(tmp) / "python").rename(target)
+            for old in cache.glob("plant-python-*"):  # the runtimes of other keys
+                if old != target:
+                    shutil.rmtree(old, ignore_errors=True)
     return target
