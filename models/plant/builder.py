@@ -15,16 +15,17 @@ spherical joint to the corner pad of the plate.
 
 Drives. Every geared joint has a rotor coordinate (reflected rotor inertia), a gear between
 rotor and link (torsional stiffness with a dead zone of +-backlash/2) and the gear train's
-friction between rotor and housing (:mod:`models.plant.friction`: Coulomb, viscous and static
-friction whose level grows with the transmitted torque, by a forward and a backward
-efficiency; Exudyn's stick-slip connector). A driven joint adds a PD position servo on the
-rotor (spring-damper to the encoder target, torque saturated at the motor's limit, which
-gives the peak torque at the output while driving forward). The encoder zero offset c makes
-the servo hold the rotor at target - c. Non-redundant: the swing motors are off; their
-gearheads stay on the hinges (plant.toml [friction] swing_gearheads_unpowered) or the hinges
-are free. The saturation, the dead zone and the stops' one-sided damping are symbolic user
-functions (Exudyn's expression trees, evaluated in C++ inside the implicit step), every
-switch implicit; only the friction levels are set before each sub-step from the state.
+friction between rotor and housing (:mod:`models.plant.friction`: Coulomb, viscous and
+static friction whose level grows with the transmitted torque, by a forward and a backward
+efficiency; a symbolic user function inside the implicit step). A driven joint adds a PD
+position servo on the rotor (spring-damper to the encoder target, torque saturated at the
+motor's limit, which gives the peak torque at the output while driving forward). The
+encoder zero offset c makes the servo hold the rotor at target - c. Non-redundant: the
+swing motors are off; their gearheads stay on the hinges (plant.toml [friction]
+swing_gearheads_unpowered) or the hinges are free. The saturation, the dead zone and the
+stops' one-sided damping are symbolic user functions (Exudyn's expression trees, evaluated
+in C++ inside the implicit step), and so is the gear friction: every switch implicit, no
+Python inside the solver.
 
 Joint stops. Each of the nine link angles has the prototype's mechanical range
 (prototype.toml [joint_limits]); beyond it a penalty spring-damper to ground pushes the link
@@ -56,6 +57,8 @@ from ..geometry import frames, input_points, nominal_pose, rotation
 from ..kinematics import elbows, inverse_kinematics, joint_ranges
 from ..parameters import Params
 from ..statics import GRAVITY, SIDES
+from .friction import add_gear_friction, add_tie
+from .gear import GAP_STIFFNESS_FRACTION, dead_zone_force, symbolic_clip
 from .params import PlantParams
 
 _Z = np.array([0.0, 0.0, 1.0])
@@ -81,8 +84,9 @@ class PlantHandles:
     nRotors: list = field(default_factory=list)  # per geared joint
     oServos: list = field(default_factory=list)  # per driven joint
     oGears: list = field(default_factory=list)  # per geared joint
-    oFriction: list = field(default_factory=list)  # per geared joint (stick-slip connector)
-    nFrictionData: list = field(default_factory=list)  # their data nodes
+    oFriction: list = field(default_factory=list)  # per geared joint (models.plant.friction)
+    nBristles: list = field(default_factory=list)  # per geared joint: the bristle (1 coord.)
+    oTies: list = field(default_factory=list)  # per geared joint: the static start's ties
     oClosures: list = field(default_factory=list)
     oSpheres: list = field(default_factory=list)
     oStops: list = field(default_factory=list)  # per joint (0..8); empty if stops are off
@@ -290,11 +294,6 @@ def _add_legs(mbs, p: Params, pose, q0: np.ndarray, gravity: bool, h: PlantHandl
     return tips
 
 
-#: stiffness left inside the backlash gap, relative to the gear (lubricant drag, keeps the
-#: static problem regular)
-GAP_STIFFNESS_FRACTION = 0.01
-
-
 #: symbolic spring forces by (kind, constants): shared by every plant of the process. Exudyn
 #: never frees an expression tree (about 4.6 kB each), and a plant has 27 of them: built anew
 #: for every plant, an FMU instantiated again and again would grow by 0.2 MB each time. The
@@ -320,25 +319,6 @@ def _symbolic_force(mbs, h: PlantHandles, o: int, key: tuple, force) -> None:
     mbs.SetObjectParameter(o, "springForceUserFunction", f)
 
 
-def _clip(x, lo, hi):
-    esym = exu.symbolic
-    return esym.min(esym.max(x, lo), hi)
-
-
-def gear_force(u, v, k: float, d: float, half: float, clip=np.clip):
-    """The gear connector's force for u = link - rotor [rad], v its rate (torque on the link
-    -F): F = k_r u + k (u - clip(u, -b/2, b/2)) + d v with the weak spring k_r =
-    GAP_STIFFNESS_FRACTION k inside the gap; F = k u + d v without backlash. The one law,
-    for numpy and (``clip=_clip``) for the symbolic user function."""
-    if half > 0.0:
-        return _dead_zone_force(u, v, k, d, half, clip)
-    return k * u + d * v
-
-
-def _dead_zone_force(u, v, k, d, half, clip):
-    return GAP_STIFFNESS_FRACTION * k * u + k * (u - clip(u, -half, half)) + d * v
-
-
 def motor_torque_limit(p: Params, pp: PlantParams) -> float:
     """The servo's torque limit at the rotor [N m]: the one that delivers the peak torque at
     the output while driving forward, peak / eta_f + tau_c (the datasheet's peak torque is
@@ -347,21 +327,24 @@ def motor_torque_limit(p: Params, pp: PlantParams) -> float:
     return p.actuators.peak_torque / fr.forward_efficiency + fr.coulomb
 
 
-def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int, mLink: int,
-                 q_rotor0: float, setpoint: float | None) -> None:
-    """Rotor, gear and gear-train friction on the link coordinate ``mLink``, and (``setpoint``
-    not None [rad]) a saturating PD servo holding the rotor at it; appended to ``h``.
+def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
+                 link: tuple[int, int], q_rotor0: float, setpoint: float | None) -> None:
+    """Rotor, gear and gear-train friction on coordinate ``link[1]`` of node ``link[0]`` (the
+    link angle), and (``setpoint`` not None [rad]) a saturating PD servo holding the rotor at
+    it; appended to ``h``.
 
     Servo (ground -> rotor, u = rotor angle, ``offset`` = the set-point target - c):
     F = clip(kp (u - offset) + kd v, -limit, limit), the torque on the rotor -F.
-    Gear (rotor -> link): :func:`gear_force`. Friction (ground -> rotor): Exudyn's bristle
-    stick-slip connector, sticking at the start; levels from :mod:`models.plant.friction`.
+    Gear (rotor -> link): :func:`~models.plant.gear.gear_force`. Friction (ground -> rotor):
+    :mod:`models.plant.friction`, its level from the gear torque, inside the solver; a tie
+    holds the rotor at its start angle in the static start only.
     """
     fr = pp.friction
     nR = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[q_rotor0]))
     mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=nR,
                                             inertia=p.actuators.rotor_inertia_at_joint))
     mR = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nR, coordinate=0))
+    mLink = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=link[0], coordinate=int(link[1])))
     h.nRotors.append(nR)
     if setpoint is not None:
         tmax = motor_torque_limit(p, pp)
@@ -369,39 +352,32 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
             markerNumbers=[mGround, mR], stiffness=p.servo.kp, damping=p.servo.kd,
             offset=float(setpoint))))
         _symbolic_force(mbs, h, h.oServos[-1], ("servo", tmax),
-                        lambda u, v, k, d, off: _clip(k * (u - off) + d * v, -tmax, tmax))
+                        lambda u, v, k, d, off: symbolic_clip(k * (u - off) + d * v,
+                                                              -tmax, tmax))
     half = 0.5 * pp.drive.backlash
     h.oGears.append(mbs.AddObject(ei.CoordinateSpringDamper(
         markerNumbers=[mR, mLink], stiffness=pp.drive.gear_stiffness,
         damping=pp.drive.gear_damping, offset=float(half))))
     if half > 0.0:
         _symbolic_force(mbs, h, h.oGears[-1], ("gear", GAP_STIFFNESS_FRACTION),
-                        lambda u, v, k, d, off: _dead_zone_force(u, v, k, d, off, _clip))
+                        lambda u, v, k, d, off: dead_zone_force(u, v, k, d, off, symbolic_clip))
     else:  # no backlash: the plain spring-damper (offset 0)
         mbs.SetObjectParameter(h.oGears[-1], "offset", 0.0)
-    if not fr.active:  # no friction: no connector (Exudyn warns about an unused data node)
+    if not fr.active:  # no friction: no friction object
         return
-    nD = mbs.AddNode(ei.NodeGenericData(numberOfDataCoordinates=3,
-                                        initialCoordinates=[0.0, float(q_rotor0), 0.0]))
-    h.nFrictionData.append(nD)
-    h.oFriction.append(mbs.AddObject(ei.CoordinateSpringDamperExt(
-        markerNumbers=[mGround, mR], nodeNumber=nD,
-        dynamicFrictionForce=float(fr.coulomb),
-        staticFrictionOffsetForce=float((fr.static_ratio - 1.0) * fr.coulomb),
-        exponentialDecayStatic=float(fr.stribeck_velocity),
-        viscousFrictionFactor=float(fr.viscous), frictionProportionalZone=0.0,
-        stickingStiffness=float(fr.sticking_stiffness),
-        stickingDamping=float(fr.sticking_damping))))
+    o, nZ = add_gear_friction(mbs, pp, nR, link[0], link[1], h.symbolic)
+    h.oFriction.append(o)
+    h.nBristles.append(nZ)
+    h.oTies.append(add_tie(mbs, pp, mR, nZ, q_rotor0))
 
 
 def _add_drives(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
     """A gearhead on every geared joint, with its servo if the joint is driven."""
     mGround = _ground_coordinate(mbs)
     for k in h.geared:
-        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[KT_LEG[k]],
-                                                   coordinate=int(KT_INDEX[k])))
         setpoint = float(h.q0[k] - h.offsets[k]) if k in h.driven else None
-        add_gearhead(mbs, p, pp, h, mGround, mL, float(h.q0[k]), setpoint)
+        add_gearhead(mbs, p, pp, h, mGround, (h.nKT[KT_LEG[k]], int(KT_INDEX[k])),
+                     float(h.q0[k]), setpoint)
 
 
 def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
@@ -484,7 +460,8 @@ def set_external_wrench(mbs, h: PlantHandles, wrench) -> None:
 
 def solve_static(mbs, h: PlantHandles, tolerance: float = 1e-10) -> None:
     """Static equilibrium of the current set-points and loads, without the gear friction
-    (the servo-gear chain's own statics; use with zero backlash). Raises RuntimeError if
+    (at rest it carries nothing; the servo-gear chain's own statics; use with zero
+    backlash). Raises RuntimeError if
     Exudyn's static solver fails."""
     ss = exu.SimulationSettings()
     ss.staticSolver.newton.relativeTolerance = tolerance
@@ -494,13 +471,7 @@ def solve_static(mbs, h: PlantHandles, tolerance: float = 1e-10) -> None:
     ss.staticSolver.newton.maxIterations = 25
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.solution.file.write = False
-    for o in h.oFriction:
-        mbs.SetObjectParameter(o, "activeConnector", False)
-    try:
-        ok = mbs.SolveStatic(ss)
-    finally:
-        for o in h.oFriction:
-            mbs.SetObjectParameter(o, "activeConnector", True)
+    ok = mbs.SolveStatic(ss)
     if not ok:
         raise RuntimeError(f"static solve failed (redundant={h.redundant}, pose0 "
                            f"{h.pose0.tolist()})")

@@ -37,17 +37,16 @@ class DriveBench:
         mbs = self.mbs = self.SC.AddSystem()
         nL = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0]))
         mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=nL, inertia=float(link_inertia)))
-        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nL, coordinate=0))
         h = self.h = PlantHandles(True, np.zeros(6), np.zeros(9), np.zeros(9),
                                   (0,) if servo else (), (0,))
-        add_gearhead(mbs, self.p, self.pp, h, _ground_coordinate(mbs), mL, 0.0,
+        add_gearhead(mbs, self.p, self.pp, h, _ground_coordinate(mbs), (nL, 0), 0.0,
                      0.0 if servo else None)
+        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nL, coordinate=0))
         self._load = mbs.AddLoad(ei.LoadCoordinate(markerNumber=mL, load=0.0))
         mbs.Assemble()
         h.i_rotor = np.array([mbs.GetNodeODE2Index(h.nRotors[0])])
         h.i_link = np.full(9, mbs.GetNodeODE2Index(nL))
         self.friction = GearFriction(mbs, h, self.pp)
-        self.friction.update(0.0)
         self.dt = self.pp.solver.internal_step if step is None else float(step)
         ss = self.ss = implicit_settings(self.pp, self.dt)
         self.solver = exu.MainSolverImplicitSecondOrder()
@@ -74,7 +73,6 @@ class DriveBench:
                 self.set_target(target(t1))
             if load is not None:
                 self.set_load(load(t1))
-            self.friction.update(self.dt)
             it = self.solver.it
             it.startTime, it.endTime = self.time, t1
             if not self.solver.SolveSteps(self.mbs, self.ss):
@@ -102,4 +100,4 @@ class DriveBench:
 
     def friction_torque(self) -> float:
         """Gear-train friction torque on the rotor [N m]."""
-        return -float(self.mbs.GetObjectOutput(self.h.oFriction[0], _OUT.Force))
+        return float(self.friction.torques()[0])

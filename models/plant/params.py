@@ -41,8 +41,8 @@ class Friction:
     static_ratio: float  # static / kinetic friction (stiction), >= 1
     stribeck_velocity: float  # [rad/s] decay of the static excess with the speed
     viscous: float  # [N m s/rad]
-    sticking_stiffness: float  # [N m/rad] bristle spring while sticking (regularisation)
-    sticking_damping: float  # [N m s/rad]
+    sticking_stiffness: float  # [N m/rad] bristle stiffness sigma_0 (regularisation)
+    sticking_damping: float  # [N m s/rad] bristle damping sigma_1
     swing_gearheads_unpowered: bool  # non-redundant: the swing gearheads stay, motors off
 
     @property
@@ -125,8 +125,8 @@ class PlantParams(SectionReplace):
         return out.replace("signal", noise_std=0.0, quantisation=0.0)
 
     def without_friction(self) -> PlantParams:
-        """Ideal gear trains: efficiencies 1, no Coulomb or viscous friction (no stick-slip
-        connector is built; the gear compliance, backlash and everything else kept)."""
+        """Ideal gear trains: efficiencies 1, no Coulomb or viscous friction (no friction
+        object is built; the gear compliance, backlash and everything else kept)."""
         return self.replace("friction", forward_efficiency=1.0, backward_efficiency=1.0,
                             coulomb=0.0, viscous=0.0)
 

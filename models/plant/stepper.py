@@ -35,8 +35,7 @@ from ..errors import ModelError
 from ..parameters import Params, load_params
 from . import readouts as ro
 from .builder import build_plant, motor_torque_limit, set_external_wrench
-from .friction import GearFriction
-from .friction import configure as configure_friction
+from .friction import GearFriction, tie
 from .params import PlantParams, load_plant_params
 from .sensor import SignalChain, calibration_matrix
 
@@ -52,8 +51,8 @@ RETRIES = 3
 
 def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     """Exudyn's settings for stepping a plant (or a part of it) by sub-steps ``dt`` [s]:
-    generalized-alpha with the [solver] spectral radius, modified Newton, sparse LU, the
-    friction's switch iterations, no file. Fixed sub-steps: a communication step whose Newton
+    generalized-alpha with the [solver] spectral radius, modified Newton, sparse LU, no
+    file. Fixed sub-steps: a communication step whose Newton
     fails is redone by :meth:`PlantStepper.step` in halves (Exudyn's own adaptive steps would
     not restore exactly: :meth:`PlantStepper.get_state`)."""
     ss = exu.SimulationSettings()
@@ -63,7 +62,6 @@ def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = pp.solver.newton_relative_tolerance
     ti.verboseMode, ti.adaptiveStep = 0, False
-    configure_friction(ss)
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.solution.file.write = False
     return ss
@@ -106,7 +104,6 @@ class PlantStepper:
         self._i_link = self.h.i_link
         self._tmax = motor_torque_limit(self.p, self.pp)
         self.friction = GearFriction(self.mbs, self.h, self.pp)
-        self.friction.update(0.0)
         self.settled = self._settle()
         self.targets = self.h.q0.copy()
         self._applied = self.h.q0[drv] - self.h.offsets[drv]  # servo set-points the step saw
@@ -135,16 +132,18 @@ class PlantStepper:
         st.numberOfLoadSteps = 1
         st.adaptiveStep = True  # the backlash's kinks: smaller load steps where needed
         st.newton.maxIterations = 30
-        configure_friction(ss)
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         sd = self.mbs.systemData
         start = [np.array(v) for v in sd.GetSystemState()]
         solver = exu.MainSolverStatic()
+        tie(self.mbs, self.h.oTies, True)  # the gearheads stick at their start angles
         try:
             ok = solver.SolveSystem(self.mbs, ss)
         except Exception:  # Exudyn raises on a singular or diverging static problem
             ok = False
+        finally:
+            tie(self.mbs, self.h.oTies, False)
         state = [np.array(v) for v in sd.GetSystemState()]
         if not (ok and all(np.all(np.isfinite(v)) for v in state)):
             state = start
@@ -153,7 +152,6 @@ class PlantStepper:
             state = start
         for conf in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetSystemState([list(v) for v in state], configuration=conf)
-        self.friction.update(0.0)
         return state is not start
 
     def _init_solver(self) -> None:
@@ -239,24 +237,13 @@ class PlantStepper:
             self._h = h
 
     def _solve(self, t0: float, t1: float) -> bool:
-        """Exudyn's steps from t0 to t1: one solver call, or with gear friction one per
-        sub-step, its friction levels set from the state before each (models.plant.friction:
-        a Python callback inside Exudyn's solver would deadlock in hosts that embed Python,
-        such as fmi-sim and ecos)."""
+        """Exudyn's steps from t0 to t1: one solver call (no Python runs inside it, where a
+        callback would deadlock hosts that embed Python, such as fmi-sim and ecos)."""
         self._jump_restart()
         it = self.solver.it
-        if self.friction.active:
-            n = max(1, round((t1 - t0) / self._h))
-            for k in range(n):
-                self.friction.update(self._h)
-                it.startTime = t0 + k * self._h
-                it.endTime = t1 if k == n - 1 else t0 + (k + 1) * self._h
-                if not self.solver.SolveSteps(self.mbs, self.ss):
-                    return False
-        else:
-            it.startTime, it.endTime = t0, t1
-            if not self.solver.SolveSteps(self.mbs, self.ss):
-                return False
+        it.startTime, it.endTime = t0, t1
+        if not self.solver.SolveSteps(self.mbs, self.ss):
+            return False
         if not np.all(np.isfinite(self.mbs.systemData.GetODE2Coordinates())):
             return False
         self._filter_records(t0)
@@ -363,9 +350,6 @@ class PlantStepper:
         self.signal.rng.bit_generator.state = s["rng"]
         self._sample = s["sample"].copy()
         self._last_good = s["last_good"].copy()
-        # the friction levels from the true state, not from the shifted start values
-        true = s["system"]
-        self.friction.prime(true[0], true[1], true[4], h)
 
     # --- outputs (models.plant.readouts) ------------------------------------------------
     def joint_angles(self) -> np.ndarray:
