@@ -27,8 +27,16 @@ def _held_motion_deg(bench, load, hold=1.0):
 
 
 def test_breakaway_torque_follows_from_the_efficiency_and_stiction():
-    eta_s = 1.0 - FR.static_ratio * (1.0 - FR.backward_efficiency)
+    """The stiction r_s scales each stage's mesh friction: per stage the backward loss
+    1 - eta_b^(1/n) grows r_s times, the static efficiency compounds over the n stages."""
+    n = FR.gear_stages
+    eta_s = (1.0 - FR.static_ratio * (1.0 - FR.backward_efficiency ** (1.0 / n))) ** n
     assert FR.static_backward_efficiency() == pytest.approx(eta_s)
+    assert 0.0 < eta_s < FR.backward_efficiency
+    assert FR.static_efficiencies()[0] < FR.forward_efficiency
+    one = PP.replace("friction", static_ratio=1.0).friction  # no stiction: the running values
+    assert one.static_efficiencies() == pytest.approx((FR.forward_efficiency,
+                                                       FR.backward_efficiency))
     assert FR.breakaway_backdrive_torque() == pytest.approx(FR.static_ratio * FR.coulomb / eta_s)
     locked = PP.replace("friction", backward_efficiency=-0.2).friction
     assert locked.breakaway_backdrive_torque() == math.inf

@@ -20,7 +20,7 @@ from ..parameters import Params, load_params
 from .builder import PlantHandles, _ground_coordinate, add_gearhead
 from .friction import GearFriction
 from .params import PlantParams, load_plant_params
-from .stepper import implicit_settings
+from .stepper import RETRIES, implicit_settings
 
 _OUT = exu.OutputVariableType
 
@@ -73,14 +73,31 @@ class DriveBench:
                 self.set_target(target(t1))
             if load is not None:
                 self.set_load(load(t1))
-            it = self.solver.it
-            it.startTime, it.endTime = self.time, t1
-            if not self.solver.SolveSteps(self.mbs, self.ss):
+            if not self._solve(self.time, t1):
                 raise RuntimeError(f"drive bench: solver failed at t = {self.time:.4f} s")
             self.time = t1
             rows.append([t1, self.rotor_angle(), self.link_angle(), self.gear_torque(),
                          self.motor_torque(), self.friction_torque()])
         return np.array(rows)
+
+    def _solve(self, t0: float, t1: float) -> bool:
+        """One step, redone in halves up to RETRIES times if Newton fails (as the plant's
+        stepper does: models.plant.stepper.PlantStepper.step)."""
+        sd, it = self.mbs.systemData, self.solver.it
+        start = [np.array(v) for v in sd.GetSystemState()]
+        acc = np.array(sd.GetODE2Coordinates_tt())
+        for halvings in range(RETRIES + 1):
+            if halvings:
+                for conf in (exu.ConfigurationType.Current, exu.ConfigurationType.StartOfStep):
+                    sd.SetSystemState([list(v) for v in start], configuration=conf)
+                    sd.SetODE2Coordinates_tt(list(acc), configuration=conf)
+            it.maxStepSize = self.dt / 2 ** halvings
+            it.startTime, it.endTime = t0, t1
+            ok = self.solver.SolveSteps(self.mbs, self.ss)
+            if ok:
+                break
+        it.maxStepSize = self.dt
+        return ok
 
     def rotor_angle(self) -> float:
         return float(self.mbs.systemData.GetODE2Coordinates()[self.h.i_rotor[0]])

@@ -1,34 +1,35 @@
 """Gear-train friction of the gearheads: a level that grows with the transmitted torque,
-inside Exudyn's Newton iteration.
+inside Exudyn's Newton iteration (a LuGre bristle).
 
-Each gearhead's friction acts between its rotor and the housing (ground), referred to the
-output side. Its torque on the rotor is a smooth function of the rotor speed w and of the
-gear torque tau_g on the link (:func:`friction_torque`):
+Each gearhead's friction acts between its rotor (speed w) and the housing (ground),
+referred to the output side, through a bristle of deflection z (an extra coordinate):
 
-    T = -(F(w) tanh(c w / F(w)) + c_v w),
-    F(w) = F_k (1 + (r_s - 1) exp(-|w| / w_s)),
-    F_k = tau_c + lambda |tau_g|,  lambda = 1/eta_f - 1 (forward), 1 - eta_b (backward).
+    T = -(sigma_0 z + sigma_1 z_t + c_v w)          (the torque on the rotor),
+    z_t = w - sigma_0 |w| z / F,                     (LuGre: z -> F / sigma_0 while sliding)
+    F = F_k + (F_s - F_k) exp(-|w| / w_s),
+    F_k = tau_c + lambda |tau_g|,      F_s = r_s tau_c + lambda_s |tau_g|,
 
-Forward (the motor drives the load: tau_g w > 0): tau_g = eta_f (tau_m - tau_c) in steady
-motion. Backward (the load drives the motor): tau_m = eta_b tau_g - tau_c. With eta_b <= 0
-the level is at least |tau_g| + tau_c: no load back-drives it (self-locking). The static
-ratio r_s scales the whole level, so at rest the backward efficiency is 1 - r_s (1 - eta_b)
-(:meth:`~models.plant.params.Friction.breakaway_backdrive_torque`); the excess decays with
-the speed over the Stribeck velocity w_s.
+tau_g the gear torque on the link, sigma_0 and sigma_1 the bristle's stiffness and damping
+(plant.toml sticking_*), c_v the viscous friction, w_s the Stribeck velocity. Forward (the
+motor drives the load: tau_g pushes the way the bristle is bent, tau_g z > 0), lambda =
+1/eta_f - 1, so that tau_g = eta_f (tau_m - tau_c) in steady motion; backward (the load
+drives the motor), lambda = 1 - eta_b: tau_m = eta_b tau_g - tau_c. With eta_b <= 0 the level
+is at least |tau_g| + tau_c: no load back-drives it (self-locking). At rest the efficiencies
+are the static ones, lambda_s, with the mesh friction r_s times the kinetic in every stage
+(:meth:`~models.plant.params.Friction.static_efficiencies`).
 
-Sticking is the steep part of the tanh: below its level the friction is a damper of slope
-c (plant.toml [friction] sticking_damping_nms_per_rad) that lets a loaded gearhead creep at
-|T| / c, e.g. 1e-5 rad/s under 1 N m; above it the gearhead slides. The forward/backward
-choice switches where tau_g z = 0, blended (TORQUE_BLEND), so the law is
-smooth in the state and Newton resolves every switch inside the implicit step (no
-post-Newton iterations, no level set between sub-steps).
+While the bristle is bent less than its level it is a spring-damper (sticking: a loaded
+gearhead holds, to the 1e-4 deg); at its level the gearhead slides. The law is smooth in the
+state (|w| and |tau_g| rounded, the forward/backward choice blended over a tiny torque), so
+Newton resolves every switch inside the implicit step: no post-Newton iterations, no level
+set between sub-steps, one solver call per communication step.
 
-In Exudyn: one ``ObjectGenericODE2`` per gearhead over [its rotor node, the node holding its
-link coordinate], no mass, stiffness or damping of its own, whose force is a compiled
-symbolic user function (``exudyn.symbolic``, evaluated in C++: no Python runs inside the
-solver, where a callback would deadlock hosts that embed Python). The regularised friction
-carries nothing at rest, so the static start ties each rotor to its start angle by a
-spring (``sticking_stiffness_nm_per_rad``) that only the static solve uses (:func:`tie`).
+In Exudyn: per gearhead a bristle node and one ``ObjectGenericODE2`` over [the rotor node,
+the node holding the link coordinate, the bristle], no mass, stiffness or damping of its
+own, whose force is a compiled symbolic user function (``exudyn.symbolic``, evaluated in
+C++: no Python runs inside the solver, where a callback would deadlock hosts that embed
+Python). The bristle's law says nothing at rest (z_t = 0 for any z), so the static start
+ties each bristle to its rotor's motion from the start angle (:func:`add_tie`).
 """
 
 from __future__ import annotations
@@ -40,20 +41,28 @@ import numpy as np
 from .gear import gear_force, symbolic_clip
 from .params import Friction, PlantParams
 
-#: [N m] lower bound of the level in the tanh's denominator (a level 0 is possible only
-#: with tau_c = 0 and no load)
+#: [N m] lower bound of the level (a level 0 is possible only with tau_c = 0 and no load)
 LEVEL_FLOOR = 1e-9
 #: [N^2 m^2] the forward and backward levels blend over |tau_g sigma_0 z| < this: a switch
-#: that Newton iterates through smoothly, over when the gear torque and the bristle's both
+#: that Newton iterates through smoothly, over once the gear torque and the bristle's both
 #: exceed ~1e-3 N m
 TORQUE_BLEND = 1e-6
-#: [N m], [rad/s] the kinks of |tau_g| and |w| rounded over these (a level moves by less
-#: than 1e-4 N m): Newton cycled between the two slopes of a kink next to the solution
-TORQUE_ROUNDING, SPEED_ROUNDING = 1e-4, 1e-4
+#: [N m], [rad/s] the kinks of |tau_g| and |w| rounded over these (a level moves by less than
+#: 1e-5 N m): Newton cycled between the two slopes of a kink next to the solution. Below
+#: SPEED_ROUNDING the bristle is elastic (1e-4 would hold a ramped load 10 % above the level
+#: at 1 ms steps, not at 2 ms; 1e-5 and 1e-6 break away at every step)
+TORQUE_ROUNDING, SPEED_ROUNDING = 1e-5, 1e-5
+#: [N m s/rad] scale of the bristle equation's residual (a torque-sized residual for
+#: Newton's error measure)
+BRISTLE_SCALE = 1.0
+#: [kg m^2] the bristle's inertia: it relaxes in BRISTLE_INERTIA / BRISTLE_SCALE = 1 us, far
+#: below any step (the law is of first order), and the initial accelerations of the
+#: constrained system need a regular mass matrix
+BRISTLE_INERTIA = 1e-6
 
 
 class _Numpy:
-    sqrt, exp, tanh, maximum, minimum = np.sqrt, np.exp, np.tanh, np.maximum, np.minimum
+    sqrt, exp, tanh, maximum = np.sqrt, np.exp, np.tanh, np.maximum
 
 
 class _Symbolic:
@@ -73,26 +82,8 @@ class _Symbolic:
     def maximum(x, y):
         return exu.symbolic.max(x, y)
 
-    @staticmethod
-    def minimum(x, y):
-        return exu.symbolic.min(x, y)
-
 
 NUMPY, SYMBOLIC = _Numpy(), _Symbolic()
-
-
-def load_factors(fr: Friction) -> tuple[float, float]:
-    """(lambda_f, lambda_b): the level's growth with |tau_g| forward and backward."""
-    return 1.0 / fr.forward_efficiency - 1.0, 1.0 - fr.backward_efficiency
-
-
-def kinetic_level(push, tau, fr: Friction, m=NUMPY):
-    """F_k = tau_c + lambda |tau_g| [N m], forward where tau_g push > 0 (blended over
-    TORQUE_BLEND), ``push`` the bristle's torque sigma_0 z, which has the sign of the motion
-    while sliding and of the slip it resists while sticking."""
-    lam_f, lam_b = load_factors(fr)
-    lam = 0.5 * (lam_f + lam_b) + 0.5 * (lam_f - lam_b) * m.tanh(tau * push / TORQUE_BLEND)
-    return fr.coulomb + lam * _round_abs(tau, TORQUE_ROUNDING, m)
 
 
 def _round_abs(x, e: float, m):
@@ -100,24 +91,31 @@ def _round_abs(x, e: float, m):
     return m.sqrt(x * x + e * e) - e
 
 
-#: [N m s/rad] scale of the bristle equation's residual (any positive value: a torque-sized
-#: residual for Newton's error measure)
-BRISTLE_SCALE = 1.0
-#: [kg m^2] the bristle's inertia: it relaxes in BRISTLE_INERTIA / BRISTLE_SCALE = 1 us, far
-#: below any step (the law is of first order)
-BRISTLE_INERTIA = 1e-6
-#: the bristle is elastic up to this fraction of the friction level (elasto-plastic model)
-BREAKAWAY_FRACTION = 0.95
+def _blend(push, tau, forward: float, backward: float, m):
+    """``forward`` where tau_g push > 0, ``backward`` where < 0 (blended over TORQUE_BLEND)."""
+    return (0.5 * (forward + backward)
+            + 0.5 * (forward - backward) * m.tanh(tau * push / TORQUE_BLEND))
+
+
+def kinetic_level(push, tau, fr: Friction, m=NUMPY):
+    """F_k = tau_c + lambda |tau_g| [N m]; ``push`` the bristle's torque sigma_0 z, which has
+    the sign of the motion while sliding and of the slip it resists while sticking."""
+    lam_f, lam_b = fr.load_factors()
+    return fr.coulomb + _blend(push, tau, lam_f, lam_b, m) * _round_abs(tau, TORQUE_ROUNDING, m)
 
 
 def level(w, z, tau, fr: Friction, m=NUMPY):
-    """The friction level at rotor speed ``w`` [rad/s], bristle deflection ``z`` [rad] and
-    gear torque on the link ``tau`` [N m]: F_k with the static excess decaying over the
-    Stribeck velocity."""
-    lev = kinetic_level(fr.sticking_stiffness * z, tau, fr, m) * (
-        1.0 + (fr.static_ratio - 1.0)
-        * m.exp(-_round_abs(w, SPEED_ROUNDING, m) / fr.stribeck_velocity))
-    return m.maximum(lev, LEVEL_FLOOR)
+    """The friction level F [N m] at rotor speed ``w`` [rad/s], bristle deflection ``z``
+    [rad] and gear torque on the link ``tau`` [N m]: from the static level at rest to the
+    kinetic one over the Stribeck velocity."""
+    push = fr.sticking_stiffness * z
+    lam_f, lam_b = fr.load_factors()
+    lam_fs, lam_bs = fr.load_factors(static=True)
+    abs_tau = _round_abs(tau, TORQUE_ROUNDING, m)
+    kinetic = fr.coulomb + _blend(push, tau, lam_f, lam_b, m) * abs_tau
+    static = fr.static_ratio * fr.coulomb + _blend(push, tau, lam_fs, lam_bs, m) * abs_tau
+    decay = m.exp(-_round_abs(w, SPEED_ROUNDING, m) / fr.stribeck_velocity)
+    return m.maximum(kinetic + (static - kinetic) * decay, LEVEL_FLOOR)
 
 
 def friction_torque(w, z, z_t, fr: Friction):
@@ -127,16 +125,9 @@ def friction_torque(w, z, z_t, fr: Friction):
 
 
 def bristle_residual(w, z, z_t, tau, fr: Friction, m=NUMPY):
-    """The bristle's law as a residual (0 on the solution), elasto-plastic (Dupont et al.
-    2002): z_t = w (1 - alpha |x|), x = sigma_0 z / F(w), where alpha rises smoothly from 0
-    at |x| = BREAKAWAY_FRACTION to 1 at |x| = 1 while the motion loads the bristle (x w > 0)
-    and is 0 while it unloads: below BREAKAWAY_FRACTION of the level the bristle is a pure
-    spring (no LuGre drift under vibration), at the level it slides."""
+    """The bristle's law as a residual (0 on the solution): w - z_t - sigma_0 |w| z / F."""
     x = fr.sticking_stiffness * z / level(w, z, tau, fr, m)
-    ax = _round_abs(x, 1e-6, m)
-    t = m.minimum(m.maximum((ax - BREAKAWAY_FRACTION) / (1.0 - BREAKAWAY_FRACTION), 0.0), 1.0)
-    alpha = t * t * (3.0 - 2.0 * t) * 0.5 * (1.0 + m.tanh(x * w / SPEED_ROUNDING))
-    return BRISTLE_SCALE * (w * (1.0 - alpha * ax) - z_t)
+    return BRISTLE_SCALE * (w - z_t - _round_abs(w, SPEED_ROUNDING, m) * x)
 
 
 #: symbolic friction functions by their constants, shared by every plant of the process
@@ -148,7 +139,8 @@ def _key(pp: PlantParams, n: int, i_link: int) -> tuple:
     fr, d = pp.friction, pp.drive
     return ("gear friction", n, i_link, d.gear_stiffness, d.gear_damping, d.backlash,
             fr.forward_efficiency, fr.backward_efficiency, fr.coulomb, fr.static_ratio,
-            fr.stribeck_velocity, fr.viscous, fr.sticking_stiffness, fr.sticking_damping)
+            fr.gear_stages, fr.stribeck_velocity, fr.viscous, fr.sticking_stiffness,
+            fr.sticking_damping)
 
 
 def add_gear_friction(mbs, pp: PlantParams, nRotor: int, nLink: int, link_coordinate: int,

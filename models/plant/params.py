@@ -39,6 +39,7 @@ class Friction:
     backward_efficiency: float  # motor / output torque while the load drives (<= 0: locks)
     coulomb: float  # [N m] load-independent (no-load) kinetic friction
     static_ratio: float  # static / kinetic friction (stiction), >= 1
+    gear_stages: int  # stages of the gear train (the static efficiencies compound per stage)
     stribeck_velocity: float  # [rad/s] decay of the static excess with the speed
     viscous: float  # [N m s/rad]
     sticking_stiffness: float  # [N m/rad] bristle stiffness sigma_0 (regularisation)
@@ -50,13 +51,35 @@ class Friction:
         return (self.coulomb > 0.0 or self.forward_efficiency < 1.0
                 or self.backward_efficiency < 1.0 or self.viscous > 0.0)
 
+    def static_efficiencies(self) -> tuple[float, float]:
+        """(forward, backward) efficiency at break-away: the mesh friction of each of the
+        gear_stages equal stages r_s times the kinetic one, its loss in proportion (1/eta - 1
+        forward, 1 - eta backward per stage), compounded over the stages. A train that
+        self-locks running (eta_b <= 0) locks at rest with 1 - r_s (1 - eta_b); a stage that
+        locks at rest locks the train (the value returned is then that stage's, <= 0)."""
+        n, r_s = self.gear_stages, self.static_ratio
+        eta_f = (1.0 + r_s * (self.forward_efficiency ** (-1.0 / n) - 1.0)) ** -n
+        eta_b = self.backward_efficiency
+        if eta_b <= 0.0:
+            return eta_f, 1.0 - r_s * (1.0 - eta_b)
+        stage = 1.0 - r_s * (1.0 - eta_b ** (1.0 / n))
+        return eta_f, stage ** n if stage > 0.0 else stage
+
     def static_backward_efficiency(self) -> float:
-        """Backward efficiency at break-away (the static friction scales the whole level)."""
-        return 1.0 - self.static_ratio * (1.0 - self.backward_efficiency)
+        """Backward efficiency at break-away (:meth:`static_efficiencies`)."""
+        return self.static_efficiencies()[1]
+
+    def load_factors(self, static: bool = False) -> tuple[float, float]:
+        """(lambda_f, lambda_b): the level's growth with |tau_g| forward and backward,
+        1/eta_f - 1 and 1 - eta_b (at break-away: the static efficiencies)."""
+        eta_f, eta_b = (self.static_efficiencies() if static
+                        else (self.forward_efficiency, self.backward_efficiency))
+        return 1.0 / eta_f - 1.0, 1.0 - eta_b
 
     def breakaway_backdrive_torque(self) -> float:
         """The smallest output torque [N m] that back-drives a gearhead at rest with no motor
-        torque: r_s tau_c / (1 - r_s (1 - eta_b)); inf if it self-locks at rest."""
+        torque: r_s tau_c / eta_s, eta_s the static backward efficiency; inf if it
+        self-locks at rest."""
         eta_s = self.static_backward_efficiency()
         return self.static_ratio * self.coulomb / eta_s if eta_s > 0.0 else float("inf")
 
@@ -146,6 +169,7 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("backward_efficiency", "backward_efficiency", 1.0, -2.0, 1.0),
         _n("coulomb_friction_nm", "coulomb", 1.0, 0.0, 2.0),
         _n("static_friction_ratio", "static_ratio", 1.0, 1.0, 5.0),
+        schema.integer("gear_stages", "gear_stages", 1, 12),
         _n("stribeck_velocity_deg_per_s", "stribeck_velocity", _DEG, 1e-3, 1e3),
         _n("viscous_friction_nms_per_rad", "viscous", 1.0, 0.0, 10.0),
         _n("sticking_stiffness_nm_per_rad", "sticking_stiffness", 1.0, 10.0, 1e7),
