@@ -57,7 +57,7 @@ from ..geometry import frames, input_points, nominal_pose, rotation
 from ..kinematics import elbows, inverse_kinematics, joint_ranges
 from ..parameters import Params
 from ..statics import GRAVITY, SIDES
-from .friction import add_gear_friction, add_tie
+from .friction import add_gear_friction, add_ties, tie
 from .gear import GAP_STIFFNESS_FRACTION, dead_zone_force, symbolic_clip
 from .params import PlantParams
 
@@ -87,6 +87,7 @@ class PlantHandles:
     oFriction: list = field(default_factory=list)  # per geared joint (models.plant.friction)
     nBristles: list = field(default_factory=list)  # per geared joint: the bristle (1 coord.)
     oTies: list = field(default_factory=list)  # per geared joint: the static start's ties
+    oFreeTies: list = field(default_factory=list)  # and those of a static solve without it
     oClosures: list = field(default_factory=list)
     oSpheres: list = field(default_factory=list)
     oStops: list = field(default_factory=list)  # per joint (0..8); empty if stops are off
@@ -368,7 +369,9 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     o, nZ = add_gear_friction(mbs, pp, nR, link[0], link[1], h.symbolic)
     h.oFriction.append(o)
     h.nBristles.append(nZ)
-    h.oTies.append(add_tie(mbs, pp, mR, nZ, q_rotor0))
+    stick, free = add_ties(mbs, pp, mGround, mR, nZ, q_rotor0)
+    h.oTies.append(stick)
+    h.oFreeTies.append(free)
 
 
 def _add_drives(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
@@ -471,7 +474,11 @@ def solve_static(mbs, h: PlantHandles, tolerance: float = 1e-10) -> None:
     ss.staticSolver.newton.maxIterations = 25
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.solution.file.write = False
-    ok = mbs.SolveStatic(ss)
+    tie(mbs, h.oFreeTies, True)
+    try:
+        ok = mbs.SolveStatic(ss)
+    finally:
+        tie(mbs, h.oFreeTies, False)
     if not ok:
         raise RuntimeError(f"static solve failed (redundant={h.redundant}, pose0 "
                            f"{h.pose0.tolist()})")

@@ -182,18 +182,26 @@ def add_gear_friction(mbs, pp: PlantParams, nRotor: int, nLink: int, link_coordi
     return o, nZ
 
 
-def add_tie(mbs, pp: PlantParams, mRotor: int, nBristle: int, angle: float) -> int:
-    """A spring setting the bristle to the rotor's motion from ``angle`` [rad], z = rotor -
-    angle, off (:func:`tie` switches it on for a static solve): the static start's gearhead
-    then sticks at ``angle`` through its bristle (whose law says nothing at rest)."""
+def add_ties(mbs, pp: PlantParams, mGround: int, mRotor: int, nBristle: int,
+             angle: float) -> tuple[int, int]:
+    """Two springs on the bristle, both off (:func:`tie` switches them on for a static
+    solve, whose bristle law says nothing at rest): (stick) the bristle bent with the rotor's
+    motion from ``angle`` [rad], z = rotor - angle: the gearhead sticks at ``angle``, the
+    static start; (free) the bristle held straight, z = 0: no friction, the servo-gear
+    chain's own statics."""
     mZ = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nBristle, coordinate=0))
-    return mbs.AddObject(ei.CoordinateSpringDamper(
-        markerNumbers=[mRotor, mZ], stiffness=pp.friction.sticking_stiffness,
-        damping=0.0, offset=-float(angle), activeConnector=False))
+    k = pp.friction.sticking_stiffness
+    stick = mbs.AddObject(ei.CoordinateSpringDamper(
+        markerNumbers=[mRotor, mZ], stiffness=k, damping=0.0, offset=-float(angle),
+        activeConnector=False))
+    free = mbs.AddObject(ei.CoordinateSpringDamper(
+        markerNumbers=[mGround, mZ], stiffness=k, damping=0.0, offset=0.0,
+        activeConnector=False))
+    return stick, free
 
 
 def tie(mbs, ties, on: bool) -> None:
-    """Switch the static start's bristle ties on or off."""
+    """Switch bristle ties (:func:`add_ties`) on or off."""
     for o in ties:
         mbs.SetObjectParameter(o, "activeConnector", bool(on))
 
