@@ -1,10 +1,12 @@
 """The plant at its 2 ms step against a 0.5 ms reference (tests/data/plant_reference.npz,
-bench/make_plant_reference.py), both without gear friction (its stick-slip levels make the
-error first order in the step; tests/test_friction.py bounds that on one drive): internal
-forces within 2 % of the standing force (rms over the run), the pose within 0.05 mm and
-0.01 deg. The reference's own convergence, 0.5 against 0.25 ms, is
-far inside that (at most 0.22 %, 0.0034 mm, 0.0028 deg over the full runs). Here the first
-1.2 s of fig13c and of fig12 at k = 10 N/mm; bench/bench_plant.py checks the full runs."""
+bench/make_plant_reference.py), without gear friction and with it: internal forces within
+2 % of the standing force (rms over the run), the pose within 0.05 mm and 0.01 deg (with
+friction 0.05 deg). The reference's own convergence, 0.5 against 0.25 ms, is far inside that
+(frictionless at most 0.22 %, 0.0034 mm, 0.0028 deg over the full runs). Here the first
+1.2 s of fig13c and of fig12 at k = 10 N/mm; bench/bench_plant.py checks the full runs. And
+the friction plant's standing internal force, the number its results are judged by,
+converges with the step: in-process and through the exported SSP
+(bench/bench_friction_convergence.py prints the whole table)."""
 
 from __future__ import annotations
 
@@ -23,11 +25,15 @@ REFERENCE = Path(__file__).with_name("data") / "plant_reference.npz"
 COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
 
 
-def standing_force(ref) -> float:
-    """The rms |f_i| of fig13b over 3-6 s in the reference [N]: the scale of the criterion."""
-    run = ref["fig13b_0.5ms"]
+def standing(run: np.ndarray) -> float:
+    """The rms |f_i| over 3-6 s of a run on the grid [N]."""
     late = run[:, 0] >= 3.0 - 1e-9
     return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
+
+
+def standing_force(ref, tag: str = "") -> float:
+    """The rms |f_i| of fig13b over 3-6 s in the reference [N]: the scale of the criterion."""
+    return standing(ref[f"fig13b{tag}_0.5ms"])
 
 
 def deviations(run: np.ndarray, ref_run: np.ndarray, scale: float) -> tuple[float, ...]:
@@ -59,3 +65,33 @@ def test_the_plant_matches_the_fine_reference_within_the_criteria(name):
     # and the reference knows its own error: 0.5 against 0.25 ms
     fine = deviations(ref[f"{name}_0.5ms"], ref[f"{name}_0.25ms"], standing_force(ref))
     assert fine[0] <= 0.5 and fine[1] <= 0.005 and fine[2] <= 0.005
+
+
+def _scenario(name):
+    return next(v for n in ("fig13b", "fig13c", "fig12") for v in load_scenario(n).variants()
+                if v.name == name)
+
+
+@pytest.mark.parametrize("name", ["fig13c", "fig12_k10"])
+def test_the_friction_plant_matches_its_fine_reference_within_the_criteria(name):
+    ref = np.load(REFERENCE)
+    run = on_the_grid(run_inprocess(dataclasses.replace(_scenario(name), end_time_s=1.2)))
+    scale = standing_force(ref, "_friction")
+    force, pos, ang = deviations(run, ref[f"{name}_friction_0.5ms"], scale)
+    assert force <= 2.0 and pos <= 0.05 and ang <= 0.05, (force, pos, ang)
+    fine = deviations(ref[f"{name}_friction_0.5ms"], ref[f"{name}_friction_0.25ms"], scale)
+    assert fine[0] <= 0.5 and fine[1] <= 0.01 and fine[2] <= 0.01, fine
+
+
+def test_the_friction_plants_standing_force_converges_with_its_step():
+    """fig13b's standing internal force at the production step within 2 % of the 0.25 ms
+    reference (today's stick-slip levels: 8.27 N at 2 ms, 7.00 N at 0.25 ms), the pose within
+    0.05 mm and 0.05 deg, and the 0.5 ms reference within 0.5 % of the 0.25 ms one."""
+    ref = np.load(REFERENCE)
+    fine, finest = ref["fig13b_friction_0.5ms"], ref["fig13b_friction_0.25ms"]
+    run = on_the_grid(run_inprocess(_scenario("fig13b")))
+    f, f_ref = standing(run), standing(finest)
+    assert abs(f - f_ref) <= 0.02 * f_ref, (f, f_ref)
+    assert abs(standing(fine) - f_ref) <= 0.005 * f_ref
+    _, pos, ang = deviations(run, finest, f_ref)
+    assert pos <= 0.05 and ang <= 0.05, (pos, ang)

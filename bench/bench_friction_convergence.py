@@ -1,0 +1,112 @@
+"""Convergence of the friction plant with its internal step, through the exported SSP (not a
+test).
+
+    python bench/bench_friction_convergence.py [--steps 2 1 0.5 0.25] [--scenarios fig13b fig13c]
+
+For each scenario: ``cosim export --ssp``, then per internal step h the package with the
+plant's ``internal_step_ms`` bound to h, run as ``cosim run --ssp`` does
+(cosim.run.run_package). Prints the standing internal force (rms |f_i| over 3-6 s), the
+successive differences |F(h) - F(h/2)|, the observed order log2 of their ratios, the
+production step's (the first) deviation from the finest in %, and the largest pose
+differences against the finest run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from models.signals import INTERNAL, POSE
+
+COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
+_PLANT_SET = re.compile(r'(<ssd:Component name="plant".*?<ssv:Parameters>)', re.S)
+
+
+def with_internal_step(src: Path, dst: Path, step_ms: float) -> None:
+    """A copy of the SSP package ``src`` with the plant's internal_step_ms bound to step_ms."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "SystemStructure.ssd":
+                ssd = data.decode()
+                binding = (f'\n                  <ssv:Parameter name="internal_step_ms">'
+                           f'<ssv:Real value="{step_ms!r}"/></ssv:Parameter>')
+                ssd, n = _PLANT_SET.subn(lambda m, b=binding: m.group(1) + b, ssd, count=1)
+                if n != 1:
+                    raise RuntimeError(f"{src}: no parameter set of the plant to bind")
+                data = ssd.encode()
+            zout.writestr(item, data)
+
+
+def on_the_grid(res) -> np.ndarray:
+    """time and COLUMNS at the 20 ms sample instants."""
+    phase = (res["time"] / 0.02) % 1
+    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
+    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in COLUMNS])
+
+
+def standing(run: np.ndarray) -> float:
+    late = run[:, 0] >= 3.0 - 1e-9
+    return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=float, nargs="+", default=[2.0, 1.0, 0.5, 0.25])
+    ap.add_argument("--scenarios", nargs="+", default=["fig13b", "fig13c"])
+    args = ap.parse_args()
+    from cosim.export import export_ssp
+    from cosim.run import run_package
+    from cosim.scenario import load_scenario
+
+    steps = sorted(args.steps, reverse=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for name in args.scenarios:
+            pkg = tmp / f"{name}.ssp"
+            export_ssp(load_scenario(name), pkg)
+            runs, walls = {}, {}
+            for h in steps:
+                bound = tmp / f"{name}_{h:g}ms.ssp"
+                with_internal_step(pkg, bound, h)
+                t0 = time.perf_counter()
+                res = run_package(bound, results=tmp / "results", progress=False,
+                                  name=f"{name}_{h:g}ms").series
+                walls[h] = time.perf_counter() - t0
+                runs[h] = on_the_grid(res)
+            f = {h: standing(runs[h]) for h in steps}
+            ref = runs[steps[-1]]
+            print(f"{name} through the SSP (cosim run --ssp), standing internal force "
+                  f"(rms |f_i|, 3-6 s) against the plant's internal step:")
+            prev = None
+            diffs = []
+            for h in steps:
+                n = min(len(runs[h]), len(ref))
+                dpos = 1e3 * np.abs(runs[h][:n, 4:7] - ref[:n, 4:7]).max()
+                dang = math.degrees(np.abs(runs[h][:n, 7:10] - ref[:n, 7:10]).max())
+                d = "" if prev is None else f"  |F - F(2h)| {abs(f[h] - f[prev]):.4f} N"
+                if prev is not None:
+                    diffs.append(abs(f[h] - f[prev]))
+                print(f"  {h:5g} ms  F {f[h]:.4f} N  vs {steps[-1]:g} ms "
+                      f"{100 * (f[h] / f[steps[-1]] - 1):+.3f} %  pose {dpos:.4f} mm "
+                      f"{dang:.4f} deg{d}  (wall {walls[h]:.1f} s)")
+                prev = h
+            orders = [math.log2(a / b) if a > 0 and b > 0 else float("nan")
+                      for a, b in zip(diffs, diffs[1:], strict=False)]
+            shrink = all(b < a for a, b in zip(diffs, diffs[1:], strict=False))
+            print(f"  differences shrink: {shrink}; "
+                  f"observed order(s) {', '.join(f'{o:.2f}' for o in orders)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
