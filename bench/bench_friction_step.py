@@ -5,9 +5,8 @@
 Runs fig13b and fig13c in-process (cosim.inprocess, the friction plant) at each internal step
 [ms] and prints, against the finest step: the standing internal force (rms |f_i| over 3-6 s)
 and its difference, the rms difference of the internal forces over the run in % of the
-finest standing force, and the largest pose differences. Where a gearhead sticks depends on
-the step (a continuum of sticking states), so the differences do not shrink steadily with it:
-the standing force scatters by 5-18 % between steps, the pose by 0.1 mm and 0.15 deg.
+finest standing force, and the largest pose differences. (In-process; through the exported
+SSP: bench/bench_friction_convergence.py.)
 """
 
 from __future__ import annotations

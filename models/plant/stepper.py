@@ -8,8 +8,8 @@
 
 A communication step is one call of Exudyn's implicit solver (generalized-alpha, sparse LU)
 over n equal sub-steps of at most ``[solver] internal_step_ms``. The drives' saturation,
-backlash and the stops are symbolic forces of the model (models.plant.builder): no Python runs
-inside the solver. Two things happen around the call:
+backlash, gear friction and the stops are symbolic forces of the model (models.plant.builder,
+models.plant.friction): no Python runs inside the solver. Two things happen around the call:
 
 * new servo targets jump the servo torque at the communication point; the jump goes into the
   start-of-step accelerations, otherwise the one-step integrator spreads it over the first

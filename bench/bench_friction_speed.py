@@ -1,0 +1,147 @@
+"""Speed of the friction plant, its solver settings, and today's plant beside it (not a test).
+
+    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings]
+
+Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
+per wall s):
+
+* fig13c in-process (cosim.inprocess) and through the FMUs (our master), and the FMU
+  overhead over in-process;
+* with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
+  f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
+  that version's plant, in a child process, measured in this run, and the speed-up;
+* with ``--settings``: fig13b and fig13c in-process for each candidate solver setting
+  (internal step, Newton tolerance, Exudyn's fast module), with the standing internal force's
+  deviation from the 0.25 ms reference and the largest pose deviations (criteria 2 %, 0.05
+  mm, 0.05 deg): the setting chosen in plant.toml [solver] is the fastest that holds them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve()
+
+
+def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
+    from cosim.inprocess import run_inprocess
+    from cosim.scenario import load_scenario
+
+    sc = next(iter(load_scenario(name).variants()))
+    walls, res = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = run_inprocess(sc, **kw)
+        walls.append(time.perf_counter() - t0)
+    return sc.end_time_s / statistics.median(walls), res
+
+
+def _rtf_fmus(name: str, repeat: int) -> float:
+    from cosim.master import Master
+    from cosim.run import RECORD, ensure_fmus, system
+    from cosim.scenario import load_scenario
+
+    sc = load_scenario(name)
+    fmus = ensure_fmus()
+    walls = []
+    for _ in range(repeat):
+        comps, cons, inputs = system(sc, fmus)
+        m = Master(comps, cons, coupling=sc.coupling)
+        t0 = time.perf_counter()
+        m.run(sc.end_time_s, inputs, RECORD, progress=False)
+        walls.append(time.perf_counter() - t0)
+    return sc.end_time_s / statistics.median(walls)
+
+
+def _grid(res) -> np.ndarray:
+    from models.signals import INTERNAL, POSE
+
+    cols = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
+    phase = (res["time"] / 0.02) % 1
+    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
+    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in cols])
+
+
+def _standing(run: np.ndarray) -> float:
+    late = run[:, 0] >= 3.0 - 1e-9
+    return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
+
+
+def settings_table(repeat: int) -> None:
+    from models.plant.params import load_plant_params
+
+    ref = np.load(HERE.parents[1] / "tests" / "data" / "plant_reference.npz")
+    pp = load_plant_params()
+    print("solver settings (in-process; against the 0.25 ms reference):")
+    for step_ms, tol in ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (4.0, 1e-5), (4.0, 1e-3),
+                         (5.0, 1e-3), (10.0, 1e-3)):
+        p = pp.replace("solver", internal_step=step_ms * 1e-3, newton_relative_tolerance=tol)
+        cells = []
+        for name in ("fig13b", "fig13c"):
+            try:
+                rtf, res = _rtf_inprocess(name, repeat, plant_params=p)
+            except Exception as exc:  # a setting may not run at all: say so
+                cells.append(f"{name} failed ({type(exc).__name__})")
+                continue
+            run, fine = _grid(res), ref[f"{name}_friction_0.25ms"]
+            n = min(len(run), len(fine))
+            dev = 100 * (_standing(run) / _standing(fine) - 1)
+            dpos = 1e3 * np.abs(run[:n, 4:7] - fine[:n, 4:7]).max()
+            dang = math.degrees(np.abs(run[:n, 7:10] - fine[:n, 7:10]).max())
+            cells.append(f"{name} {rtf:5.1f}x  F {dev:+6.2f} %  pose {dpos:.3f} mm "
+                         f"{dang:.3f} deg")
+        print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells), flush=True)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--baseline", type=Path, help="a checkout of the version to compare")
+    ap.add_argument("--settings", action="store_true")
+    ap.add_argument("--inprocess-only", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    import exudyn
+
+    if args.inprocess_only:  # the child of --baseline: one number, as JSON
+        import models
+
+        rtf, _ = _rtf_inprocess("fig13c", args.repeat)
+        print(json.dumps({"rtf": rtf, "models": models.__file__}))
+        return 0
+    load = os.getloadavg()
+    print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
+          f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    rtf_in, _ = _rtf_inprocess("fig13c", args.repeat)
+    rtf_fmu = _rtf_fmus("fig13c", args.repeat)
+    print(f"fig13c in-process:       {rtf_in:5.1f}x real time")
+    print(f"fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
+          f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)")
+    if args.baseline is not None:
+        env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
+        out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat",
+                              str(args.repeat)], env=env, cwd=args.baseline,
+                             capture_output=True, text=True, check=True)
+        child = json.loads(out.stdout.strip().splitlines()[-1])
+        base = child["rtf"]
+        print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]}: "
+              f"{base:5.1f}x real time; "
+              f"this plant {rtf_in / base:.2f}x faster")
+    if args.settings:
+        settings_table(args.repeat)
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
