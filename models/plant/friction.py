@@ -4,13 +4,14 @@ inside Exudyn's Newton iteration (a LuGre bristle).
 Each gearhead's friction acts between its rotor (speed w) and the housing (ground),
 referred to the output side, through a bristle of deflection z (an extra coordinate):
 
-    T = -(sigma_0 z + sigma_1 z_t + c_v w)          (the torque on the rotor),
+    T = -(sigma_0 z + sigma_1 exp(-(w/w_s)^2) z_t + c_v w)   (the torque on the rotor),
     z_t = w - sigma_0 |w| z / F,                     (LuGre: z -> F / sigma_0 while sliding)
     F = F_k + (F_s - F_k) exp(-|w| / w_s),
     F_k = tau_c + lambda |tau_g|,      F_s = r_s tau_c + lambda_s |tau_g|,
 
 tau_g the gear torque on the link, sigma_0 and sigma_1 the bristle's stiffness and damping
-(plant.toml sticking_*), c_v the viscous friction, w_s the Stribeck velocity. Forward (the
+(plant.toml sticking_*; z_t in T from the law, :func:`friction_torque`), c_v the viscous
+friction, w_s the Stribeck velocity. Forward (the
 motor drives the load: tau_g pushes the way the bristle is bent, tau_g z > 0), lambda =
 1/eta_f - 1, so that tau_g = eta_f (tau_m - tau_c) in steady motion; backward (the load
 drives the motor), lambda = 1 - eta_b: tau_m = eta_b tau_g - tau_c. With eta_b <= 0 the level
@@ -62,7 +63,7 @@ BRISTLE_INERTIA = 1e-6
 
 
 class _Numpy:
-    sqrt, exp, tanh, maximum = np.sqrt, np.exp, np.tanh, np.maximum
+    sqrt, exp, tanh, maximum, minimum = np.sqrt, np.exp, np.tanh, np.maximum, np.minimum
 
 
 class _Symbolic:
@@ -81,6 +82,10 @@ class _Symbolic:
     @staticmethod
     def maximum(x, y):
         return exu.symbolic.max(x, y)
+
+    @staticmethod
+    def minimum(x, y):
+        return exu.symbolic.min(x, y)
 
 
 NUMPY, SYMBOLIC = _Numpy(), _Symbolic()
@@ -118,10 +123,18 @@ def level(w, z, tau, fr: Friction, m=NUMPY):
     return m.maximum(kinetic + (static - kinetic) * decay, LEVEL_FLOOR)
 
 
-def friction_torque(w, z, z_t, fr: Friction):
+def friction_torque(w, z, tau, fr: Friction, m=NUMPY):
     """Friction torque on the rotor [N m] at rotor speed ``w`` [rad/s], bristle deflection
-    ``z`` [rad] and its rate ``z_t``: -(sigma_0 z + sigma_1 z_t + c_v w)."""
-    return -(fr.sticking_stiffness * z + fr.sticking_damping * z_t + fr.viscous * w)
+    ``z`` [rad] and gear torque ``tau`` [N m]: -(sigma_0 z + sigma_1 exp(-(w/w_s)^2) z_t +
+    c_v w). The bristle's rate z_t = w - |w| x comes from its law (:func:`bristle_residual`),
+    not from the integrator (whose rate of a stiff first-order law alternates from step to
+    step); its damping fades out with the speed over the Stribeck velocity (a constant
+    sigma_1 makes LuGre's sliding a limit cycle: the friction torque swung by 0.66 N m rms
+    lowering 0.6 N m at 1 rad/s). A sliding gearhead (x = sign w) has exactly its level."""
+    x = fr.sticking_stiffness * z / level(w, z, tau, fr, m)
+    rate = w - _round_abs(w, SPEED_ROUNDING, m) * x
+    fade = m.exp(-(w / fr.stribeck_velocity) ** 2)
+    return -(fr.sticking_stiffness * z + fr.sticking_damping * fade * rate + fr.viscous * w)
 
 
 def bristle_residual(w, z, z_t, tau, fr: Friction, m=NUMPY):
@@ -172,7 +185,7 @@ def add_gear_friction(mbs, pp: PlantParams, nRotor: int, nLink: int, link_coordi
             tau = -gear_force(q[i] - q[0], q_t[i] - w, d.gear_stiffness, d.gear_damping, half,
                               clip=symbolic_clip)
             zero = exu.symbolic.Real(0.0)
-            return ([friction_torque(w, z, z_t, fr)] + [zero] * (n - 2)
+            return ([friction_torque(w, z, tau, fr, SYMBOLIC)] + [zero] * (n - 2)
                     + [bristle_residual(w, z, z_t, tau, fr, SYMBOLIC)])
 
         f = CreateSymbolicUserFunction(mbs, forceUserFunction, "forceUserFunction", o)
@@ -241,6 +254,6 @@ class GearFriction:
             return out
         sd = self.mbs.systemData
         x, v = np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())
-        ib = self.i_bristle
-        out[list(self.h.geared)] = friction_torque(v[self.i_rotor], x[ib], v[ib], self.fr)
+        out[list(self.h.geared)] = friction_torque(v[self.i_rotor], x[self.i_bristle],
+                                                   self.gear_torques(x, v), self.fr)
         return out
