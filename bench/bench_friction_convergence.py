@@ -3,7 +3,7 @@ test).
 
     python bench/bench_friction_convergence.py [--steps 2 1 0.5 0.25] [--scenarios fig13b fig13c]
 
-For each scenario: ``cosim export --ssp``, then per internal step h the package with the
+For each scenario and internal step h: the package ``cosim export --ssp`` writes, with the
 plant's ``internal_step_ms`` bound to h, run as ``cosim run --ssp`` does
 (cosim.run.run_package). Prints the standing internal force (rms |f_i| over 3-6 s), the
 successive differences |F(h) - F(h/2)|, the observed order log2 of their ratios, the
@@ -15,11 +15,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import sys
 import tempfile
 import time
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -27,23 +25,23 @@ import numpy as np
 from models.signals import INTERNAL, POSE
 
 COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
-_PLANT_SET = re.compile(r'(<ssd:Component name="plant".*?<ssv:Parameters>)', re.S)
 
 
-def with_internal_step(src: Path, dst: Path, step_ms: float) -> None:
-    """A copy of the SSP package ``src`` with the plant's internal_step_ms bound to step_ms."""
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            data = zin.read(item.filename)
-            if item.filename == "SystemStructure.ssd":
-                ssd = data.decode()
-                binding = (f'\n                  <ssv:Parameter name="internal_step_ms">'
-                           f'<ssv:Real value="{step_ms!r}"/></ssv:Parameter>')
-                ssd, n = _PLANT_SET.subn(lambda m, b=binding: m.group(1) + b, ssd, count=1)
-                if n != 1:
-                    raise RuntimeError(f"{src}: no parameter set of the plant to bind")
-                data = ssd.encode()
-            zout.writestr(item, data)
+def export_with_internal_step(name: str, path: Path, step_ms: float) -> Path:
+    """The scenario's SSP package (as ``cosim export --ssp`` writes it) with the plant's
+    internal_step_ms bound to ``step_ms``."""
+    from dataclasses import asdict, replace
+
+    from cosim.export import scenario_system
+    from cosim.scenario import load_scenario
+    from cosim.ssp import write_ssp
+
+    sc = load_scenario(name)
+    comps, cons = scenario_system(sc)
+    comps = [replace(c, parameters={**c.parameters, "internal_step_ms": float(step_ms)})
+             if c.name == "plant" else c for c in comps]
+    return write_ssp(path, sc.name, comps, cons, sc.coupling, sc.end_time_s,
+                     scenario=asdict(sc))
 
 
 def on_the_grid(res) -> np.ndarray:
@@ -64,20 +62,15 @@ def main() -> int:
     ap.add_argument("--steps", type=float, nargs="+", default=[2.0, 1.0, 0.5, 0.25])
     ap.add_argument("--scenarios", nargs="+", default=["fig13b", "fig13c"])
     args = ap.parse_args()
-    from cosim.export import export_ssp
     from cosim.run import run_package
-    from cosim.scenario import load_scenario
 
     steps = sorted(args.steps, reverse=True)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         for name in args.scenarios:
-            pkg = tmp / f"{name}.ssp"
-            export_ssp(load_scenario(name), pkg)
             runs, walls = {}, {}
             for h in steps:
-                bound = tmp / f"{name}_{h:g}ms.ssp"
-                with_internal_step(pkg, bound, h)
+                bound = export_with_internal_step(name, tmp / f"{name}_{h:g}ms.ssp", h)
                 t0 = time.perf_counter()
                 res = run_package(bound, results=tmp / "results", progress=False,
                                   name=f"{name}_{h:g}ms").series

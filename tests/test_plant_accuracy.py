@@ -95,3 +95,25 @@ def test_the_friction_plants_standing_force_converges_with_its_step():
     assert abs(standing(fine) - f_ref) <= 0.005 * f_ref
     _, pos, ang = deviations(run, finest, f_ref)
     assert pos <= 0.05 and ang <= 0.05, (pos, ang)
+
+
+def test_through_the_exported_ssp_the_standing_force_is_the_converged_one(tmp_path):
+    """The SSP package (``cosim export --ssp``) with the plant's internal_step_ms bound to
+    1 ms, run as ``cosim run --ssp``: fig13b's standing force within 2 % of the 0.25 ms
+    in-process reference, the pose within 0.05 mm and 0.05 deg."""
+    from cosim.export import scenario_system
+    from cosim.run import run_package
+    from cosim.ssp import write_ssp
+
+    sc = load_scenario("fig13b")
+    comps, cons = scenario_system(sc)
+    comps = [dataclasses.replace(c, parameters={**c.parameters, "internal_step_ms": 1.0})
+             if c.name == "plant" else c for c in comps]
+    pkg = write_ssp(tmp_path / "fig13b_1ms.ssp", sc.name, comps, cons, sc.coupling,
+                    sc.end_time_s, scenario=dataclasses.asdict(sc))
+    run = on_the_grid(run_package(pkg, results=tmp_path, progress=False).series)
+    finest = np.load(REFERENCE)["fig13b_friction_0.25ms"]
+    f, f_ref = standing(run), standing(finest)
+    assert abs(f - f_ref) <= 0.02 * f_ref, (f, f_ref)
+    _, pos, ang = deviations(run, finest, f_ref)
+    assert pos <= 0.05 and ang <= 0.05, (pos, ang)
