@@ -11,9 +11,10 @@ per wall s):
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
   that version's plant, in a child process, measured in this run, and the speed-up;
 * with ``--settings``: fig13b and fig13c in-process for each candidate solver setting
-  (internal step, Newton tolerance, Exudyn's fast module), with the standing internal force's
-  deviation from the 0.25 ms reference and the largest pose deviations (criteria 2 %, 0.05
-  mm, 0.05 deg): the setting chosen in plant.toml [solver] is the fastest that holds them.
+  (internal step, Newton tolerance), with the deviations from the 0.25 ms reference (the
+  criteria of tests/test_plant_accuracy.py): the setting chosen in plant.toml [solver] is
+  the fastest that holds them with a margin. Exudyn's fast module: run the script with
+  EXUDYN_MODULE=fast.
 """
 
 from __future__ import annotations
@@ -82,12 +83,15 @@ def settings_table(repeat: int) -> None:
 
     ref = np.load(HERE.parents[1] / "tests" / "data" / "plant_reference.npz")
     pp = load_plant_params()
-    print("solver settings (in-process; against the 0.25 ms reference):")
+    scale = _standing(ref["fig13b_friction_0.25ms"])
+    print("solver settings (in-process, against the 0.25 ms reference: the standing force F, "
+          "the rms internal-force difference in % of fig13b's standing force, the largest "
+          "pose difference; criteria 2 %, 2 %, 0.05 mm, 0.05 deg):")
     for step_ms, tol in ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (4.0, 1e-5), (4.0, 1e-3),
-                         (5.0, 1e-3), (10.0, 1e-3)):
+                         (10.0, 1e-3)):
         p = pp.replace("solver", internal_step=step_ms * 1e-3, newton_relative_tolerance=tol)
         cells = []
-        for name in ("fig13b", "fig13c"):
+        for name in ("fig13b", "fig13c", "fig12_k10"):
             try:
                 rtf, res = _rtf_inprocess(name, repeat, plant_params=p)
             except Exception as exc:  # a setting may not run at all: say so
@@ -96,10 +100,12 @@ def settings_table(repeat: int) -> None:
             run, fine = _grid(res), ref[f"{name}_friction_0.25ms"]
             n = min(len(run), len(fine))
             dev = 100 * (_standing(run) / _standing(fine) - 1)
+            df = np.linalg.norm(run[:n, 1:4] - fine[:n, 1:4], axis=1)
+            rms = 100 * float(np.sqrt(np.mean(df ** 2))) / scale
             dpos = 1e3 * np.abs(run[:n, 4:7] - fine[:n, 4:7]).max()
             dang = math.degrees(np.abs(run[:n, 7:10] - fine[:n, 7:10]).max())
-            cells.append(f"{name} {rtf:5.1f}x  F {dev:+6.2f} %  pose {dpos:.3f} mm "
-                         f"{dang:.3f} deg")
+            cells.append(f"{name} {rtf:4.1f}x F {dev:+5.2f} % rms {rms:4.2f} % pose "
+                         f"{dpos:.3f} mm {dang:.3f} deg")
         print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells), flush=True)
 
 
