@@ -11,26 +11,27 @@ referred to the output side, through a bristle of deflection z (an extra coordin
 
 tau_g the gear torque on the link, sigma_0 and sigma_1 the bristle's stiffness and damping
 (plant.toml sticking_*; z_t in T from the law, :func:`friction_torque`), c_v the viscous
-friction, w_s the Stribeck velocity. Forward (the
-motor drives the load: tau_g pushes the way the bristle is bent, tau_g z > 0), lambda =
-1/eta_f - 1, so that tau_g = eta_f (tau_m - tau_c) in steady motion; backward (the load
-drives the motor), lambda = 1 - eta_b: tau_m = eta_b tau_g - tau_c. With eta_b <= 0 the level
-is at least |tau_g| + tau_c: no load back-drives it (self-locking). At rest the efficiencies
-are the static ones, lambda_s, with the mesh friction r_s times the kinetic in every stage
+friction, w_s the Stribeck velocity. Forward (the motor drives the load: tau_g pushes the
+way the bristle is bent, tau_g z > 0), lambda = 1/eta_f - 1, so that tau_g = eta_f (tau_m -
+tau_c) in steady motion; backward (the load drives the motor), lambda = 1 - eta_b: tau_m =
+eta_b tau_g - tau_c. With eta_b <= 0 the level is at least |tau_g| + tau_c: no load back-
+drives it (self-locking). At rest the efficiencies are the static ones, lambda_s, with the
+mesh friction r_s times the kinetic in every stage
 (:meth:`~models.plant.params.Friction.static_efficiencies`).
 
 While the bristle is bent less than its level it is a spring-damper (sticking: a loaded
-gearhead holds, to the 1e-4 deg); at its level the gearhead slides. The law is smooth in the
-state (|w| and |tau_g| rounded, the forward/backward choice blended over a tiny torque), so
-Newton resolves every switch inside the implicit step: no post-Newton iterations, no level
-set between sub-steps, one solver call per communication step.
+gearhead at 90 % of its break-away torque creeps by 0.001 deg in 1 s); at its level the
+gearhead slides. The law is smooth in the state (|w| and |tau_g| rounded, the
+forward/backward choice blended over a tiny torque), so Newton resolves every switch inside
+the implicit step: no post-Newton iterations, no level set between sub-steps, one solver
+call per communication step.
 
 In Exudyn: per gearhead a bristle node and one ``ObjectGenericODE2`` over [the rotor node,
 the node holding the link coordinate, the bristle], no mass, stiffness or damping of its
 own, whose force is a compiled symbolic user function (``exudyn.symbolic``, evaluated in
 C++: no Python runs inside the solver, where a callback would deadlock hosts that embed
 Python). The bristle's law says nothing at rest (z_t = 0 for any z), so the static start
-ties each bristle to its rotor's motion from the start angle (:func:`add_tie`).
+ties each bristle to its rotor's motion from the start angle (:func:`add_ties`).
 """
 
 from __future__ import annotations
