@@ -3,7 +3,7 @@
     python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings]
 
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
-per wall s):
+per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 
 * fig13c in-process (cosim.inprocess) and through the FMUs (our master), and the FMU
   overhead over in-process;
@@ -39,11 +39,13 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
     from cosim.scenario import load_scenario
 
     sc = next(iter(load_scenario(name).variants()))
-    walls, res = [], None
+    walls, cpus, res = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = run_inprocess(sc, **kw)
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    _rtf_inprocess.cpu = sc.end_time_s / statistics.median(cpus)  # the last call's, by CPU
     return sc.end_time_s / statistics.median(walls), res
 
 
@@ -123,14 +125,15 @@ def main() -> int:
         import models
 
         rtf, _ = _rtf_inprocess("fig13c", args.repeat)
-        print(json.dumps({"rtf": rtf, "models": models.__file__}))
+        print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__}))
         return 0
     load = os.getloadavg()
     print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
           f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     rtf_in, _ = _rtf_inprocess("fig13c", args.repeat)
+    cpu_in = _rtf_inprocess.cpu
     rtf_fmu = _rtf_fmus("fig13c", args.repeat)
-    print(f"fig13c in-process:       {rtf_in:5.1f}x real time")
+    print(f"fig13c in-process:       {rtf_in:5.1f}x real time ({cpu_in:.1f}x by CPU time)")
     print(f"fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
           f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)")
     if args.baseline is not None:
@@ -141,8 +144,9 @@ def main() -> int:
         child = json.loads(out.stdout.strip().splitlines()[-1])
         base = child["rtf"]
         print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]}: "
-              f"{base:5.1f}x real time; "
-              f"this plant {rtf_in / base:.2f}x faster")
+              f"{base:5.1f}x real time ({child['cpu']:.1f}x by CPU time); this plant "
+              f"{rtf_in / base:.2f}x faster ({cpu_in / child['cpu']:.2f}x by CPU time: the "
+              f"figure to trust on a shared machine)")
     if args.settings:
         settings_table(args.repeat)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
