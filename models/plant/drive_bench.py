@@ -3,11 +3,13 @@ built by the plant's own :func:`~models.plant.builder.add_gearhead`) turning a s
 given inertia against a load torque. For checking the drive's physics alone (forward and
 backward efficiency, self-locking, stick-slip) and for choosing a gearhead.
 
->>> b = DriveBench(servo=False)
->>> b.set_load(0.5)          # [N m] on the link: below the break-away torque
->>> rows = b.run(0.5)     # t, rotor, link, gear, motor, friction torque
->>> abs(b.rotor_angle()) < 1e-3
+>>> import math
+>>> b = DriveBench(servo=False)  # 0.3 N m on the link, on without a jerk: below the break-away
+>>> rows = b.run(1.0, load=lambda t: 0.3 * (0.5 - 0.5 * math.cos(math.pi * min(2 * t, 1.0))))
+>>> abs(b.rotor_angle()) < 1e-3  # rows: t, rotor, link, gear, motor, friction torque
 True
+>>> round(b.friction.fr.breakaway_backdrive_torque(), 2)  # [N m]
+0.39
 """
 
 from __future__ import annotations
