@@ -113,15 +113,21 @@ def kinetic_level(push, tau, fr: Friction, m=NUMPY):
 def level(w, z, tau, fr: Friction, m=NUMPY):
     """The friction level F [N m] at rotor speed ``w`` [rad/s], bristle deflection ``z``
     [rad] and gear torque on the link ``tau`` [N m]: from the static level at rest to the
-    kinetic one over the Stribeck velocity."""
-    push = fr.sticking_stiffness * z
+    kinetic one over the Stribeck velocity,
+    F = F_k + (F_s - F_k) d, d = exp(-|w| / w_s), each level's lambda blended forward and
+    backward by one t = tanh(tau_g sigma_0 z / TORQUE_BLEND). Written with each of |tau_g|,
+    t and d once: Exudyn evaluates a symbolic tree node by node, a repeated subexpression
+    as often as it appears (and the Jacobian by finite differences of the whole tree)."""
     lam_f, lam_b = fr.load_factors()
     lam_fs, lam_bs = fr.load_factors(static=True)
-    abs_tau = _round_abs(tau, TORQUE_ROUNDING, m)
-    kinetic = fr.coulomb + _blend(push, tau, lam_f, lam_b, m) * abs_tau
-    static = fr.static_ratio * fr.coulomb + _blend(push, tau, lam_fs, lam_bs, m) * abs_tau
-    decay = m.exp(-_round_abs(w, SPEED_ROUNDING, m) / fr.stribeck_velocity)
-    return m.maximum(kinetic + (static - kinetic) * decay, LEVEL_FLOOR)
+    t = m.tanh(tau * (fr.sticking_stiffness * z) / TORQUE_BLEND)
+    d = m.exp(-_round_abs(w, SPEED_ROUNDING, m) / fr.stribeck_velocity)
+    mean, half = 0.5 * (lam_f + lam_b), 0.5 * (lam_f - lam_b)
+    mean_s, half_s = 0.5 * (lam_fs + lam_bs), 0.5 * (lam_fs - lam_bs)
+    lam = mean + half * t + d * ((mean_s - mean) + (half_s - half) * t)
+    lev = fr.coulomb * (1.0 + (fr.static_ratio - 1.0) * d) + lam * _round_abs(
+        tau, TORQUE_ROUNDING, m)
+    return m.maximum(lev, LEVEL_FLOOR)
 
 
 def friction_torque(w, z, tau, fr: Friction, m=NUMPY):
