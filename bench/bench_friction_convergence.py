@@ -5,7 +5,7 @@ test).
 
 For each scenario and internal step h: the package ``cosim export --ssp`` writes, with the
 plant's ``internal_step_ms`` bound to h, run as ``cosim run --ssp`` does
-(cosim.run.run_package). Prints the standing internal force (rms |f_i| over 3-6 s), the
+(cosim.engine.run.run_package). Prints the standing internal force (rms |f_i| over 3-6 s), the
 successive differences |F(h) - F(h/2)|, the observed order log2 of their ratios, the
 production step's (the first) deviation from the finest in %, and the largest pose
 differences against the finest run.
@@ -22,19 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from models.signals import INTERNAL, POSE
-
-COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
-
 
 def export_with_internal_step(name: str, path: Path, step_ms: float) -> Path:
     """The scenario's SSP package (as ``cosim export --ssp`` writes it) with the plant's
     internal_step_ms bound to ``step_ms``."""
     from dataclasses import asdict, replace
 
-    from cosim.export import scenario_system
-    from cosim.scenario import load_scenario
-    from cosim.ssp import write_ssp
+    from cosim.engine.scenario import load_scenario
+    from cosim.engine.ssp import write_ssp
+    from cosim.handoff.export import scenario_system
 
     sc = load_scenario(name)
     comps, cons = scenario_system(sc)
@@ -42,13 +38,6 @@ def export_with_internal_step(name: str, path: Path, step_ms: float) -> Path:
              if c.name == "plant" else c for c in comps]
     return write_ssp(path, sc.name, comps, cons, sc.coupling, sc.end_time_s,
                      scenario=asdict(sc))
-
-
-def on_the_grid(res) -> np.ndarray:
-    """time and COLUMNS at the 20 ms sample instants."""
-    phase = (res["time"] / 0.02) % 1
-    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
-    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in COLUMNS])
 
 
 def standing(run: np.ndarray) -> float:
@@ -62,7 +51,8 @@ def main() -> int:
     ap.add_argument("--steps", type=float, nargs="+", default=[2.0, 1.0, 0.5, 0.25])
     ap.add_argument("--scenarios", nargs="+", default=["fig13b", "fig13c"])
     args = ap.parse_args()
-    from cosim.run import run_package
+    from cosim.engine.inprocess import on_the_grid
+    from cosim.engine.run import run_package
 
     steps = sorted(args.steps, reverse=True)
     with tempfile.TemporaryDirectory() as tmp:

@@ -5,7 +5,7 @@
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 
-* fig13c in-process (cosim.inprocess) and through the FMUs (our master), and the FMU
+* fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), and the FMU
   overhead over in-process;
 * with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
@@ -35,8 +35,8 @@ HERE = Path(__file__).resolve()
 
 
 def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
-    from cosim.inprocess import run_inprocess
-    from cosim.scenario import load_scenario
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
 
     sc = next(iter(load_scenario(name).variants()))
     walls, cpus, res = [], [], None
@@ -50,9 +50,9 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
 
 
 def _rtf_fmus(name: str, repeat: int) -> float:
-    from cosim.master import Master
-    from cosim.run import RECORD, ensure_fmus, system
-    from cosim.scenario import load_scenario
+    from cosim.engine.master import Master
+    from cosim.engine.run import RECORD, ensure_fmus, system
+    from cosim.engine.scenario import load_scenario
 
     sc = load_scenario(name)
     fmus = ensure_fmus()
@@ -67,12 +67,9 @@ def _rtf_fmus(name: str, repeat: int) -> float:
 
 
 def _grid(res) -> np.ndarray:
-    from models.signals import INTERNAL, POSE
+    from cosim.engine.inprocess import on_the_grid
 
-    cols = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
-    phase = (res["time"] / 0.02) % 1
-    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
-    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in cols])
+    return on_the_grid(res)
 
 
 def _standing(run: np.ndarray) -> float:

@@ -2,8 +2,8 @@
 
     python bench/make_plant_reference.py [--out tests/data/plant_reference.npz]
 
-The in-process plant (cosim.inprocess, the current formulation) at 0.5 and 0.25 ms internal
-steps, sampled on the 20 ms grid: time, f_i1..3 [N], pose [m, rad]; without gear friction
+The in-process plant (cosim.engine.inprocess, the current formulation) at 0.5 and 0.25 ms
+internal steps, sampled on the 20 ms grid: time, f_i1..3 [N], pose [m, rad]; without gear friction
 (PlantParams.without_friction) for fig13b, fig13c and fig12 (k = 15, 10, 5 N/mm), keys
 ``<run>_<step>ms``, and with it (plant.toml) for fig13b, fig13c and fig12 at k = 10 N/mm,
 keys ``<run>_friction_<step>ms``. tests/test_plant_accuracy.py and bench/bench_plant.py
@@ -21,8 +21,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
 
 RUNS = ("fig13b", "fig13c", "fig12_k15", "fig12_k10", "fig12_k5")
 FRICTION_RUNS = ("fig13b", "fig13c", "fig12_k10")
@@ -34,11 +32,10 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=ROOT / "tests" / "data" / "plant_reference.npz")
     args = ap.parse_args()
-    from test_plant_accuracy import COLUMNS, on_the_grid
     from tqdm import tqdm
 
-    from cosim.inprocess import run_inprocess
-    from cosim.scenario import load_scenario
+    from cosim.engine.inprocess import COLUMNS, on_the_grid, run_inprocess
+    from cosim.engine.scenario import load_scenario
     from models.plant.params import load_plant_params
 
     full = load_plant_params()

@@ -16,41 +16,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.inprocess import run_inprocess
-from cosim.scenario import load_scenario
+from cosim.engine.inprocess import deviations, on_the_grid, run_inprocess, standing_force
+from cosim.engine.scenario import load_scenario
 from models.plant.params import load_plant_params
-from models.signals import INTERNAL, POSE
 
 REFERENCE = Path(__file__).with_name("data") / "plant_reference.npz"
-COLUMNS = [f"plant.{n}" for n in (*INTERNAL, *POSE)]
 
 
 def standing(run: np.ndarray) -> float:
     """The rms |f_i| over 3-6 s of a run on the grid [N]."""
     late = run[:, 0] >= 3.0 - 1e-9
     return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
-
-
-def standing_force(ref, tag: str = "") -> float:
-    """The rms |f_i| of fig13b over 3-6 s in the reference [N]: the scale of the criterion."""
-    return standing(ref[f"fig13b{tag}_0.5ms"])
-
-
-def deviations(run: np.ndarray, ref_run: np.ndarray, scale: float) -> tuple[float, ...]:
-    """(rms |df| in % of scale, max |dposition| mm, max |dangle| deg) on the 20 ms grid."""
-    n = min(len(run), len(ref_run))
-    assert np.allclose(run[:n, 0], ref_run[:n, 0])
-    df = np.linalg.norm(run[:n, 1:4] - ref_run[:n, 1:4], axis=1)
-    return (100 * float(np.sqrt(np.mean(df ** 2))) / scale,
-            1e3 * float(np.abs(run[:n, 4:7] - ref_run[:n, 4:7]).max()),
-            float(np.degrees(np.abs(run[:n, 7:10] - ref_run[:n, 7:10]).max())))
-
-
-def on_the_grid(res: np.ndarray) -> np.ndarray:
-    """time and COLUMNS of a run at the 20 ms sample instants."""
-    phase = (res["time"] / 0.02) % 1
-    keep = np.isclose(phase, 0) | np.isclose(phase, 1)
-    return np.column_stack([res["time"][keep]] + [res[c][keep] for c in COLUMNS])
 
 
 @pytest.mark.parametrize("name", ["fig13c", "fig12_k10"])
@@ -76,7 +52,7 @@ def _scenario(name):
 def test_the_friction_plant_matches_its_fine_reference_within_the_criteria(name):
     ref = np.load(REFERENCE)
     run = on_the_grid(run_inprocess(dataclasses.replace(_scenario(name), end_time_s=1.2)))
-    scale = standing_force(ref, "_friction")
+    scale = standing(ref["fig13b_friction_0.5ms"])
     force, pos, ang = deviations(run, ref[f"{name}_friction_0.5ms"], scale)
     assert force <= 2.0 and pos <= 0.05 and ang <= 0.05, (force, pos, ang)
     fine = deviations(ref[f"{name}_friction_0.5ms"], ref[f"{name}_friction_0.25ms"], scale)
@@ -101,9 +77,9 @@ def test_through_the_exported_ssp_the_standing_force_is_the_converged_one(tmp_pa
     """The SSP package (``cosim export --ssp``) with the plant's internal_step_ms bound to
     1 ms, run as ``cosim run --ssp``: fig13b's standing force within 2 % of the 0.25 ms
     in-process reference, the pose within 0.05 mm and 0.05 deg."""
-    from cosim.export import scenario_system
-    from cosim.run import run_package
-    from cosim.ssp import write_ssp
+    from cosim.engine.run import run_package
+    from cosim.engine.ssp import write_ssp
+    from cosim.handoff.export import scenario_system
 
     sc = load_scenario("fig13b")
     comps, cons = scenario_system(sc)

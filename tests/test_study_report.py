@@ -6,18 +6,18 @@ import re
 import pytest
 from test_report import figures_in_view, needs_chromium, render
 
-from cosim.report import study_report
-from cosim.study import run_study, study_from_dict
+from cosim.report.html import study_report
+from cosim.study.study import run_study, study_from_dict
 
 LOOP = {"sample_period_s": 0.02, "servo_tau_s": 0.035, "delay": 1, "samples": 60}
 KINDS = {
     "adaptive": {"name": "a", "kind": "adaptive", "runner": "loop-model", "fixed": LOOP,
-                 "adaptive": {"x": "k_internal_n_per_mm", "x_bounds": [2.5, 30.0],
+                 "adaptive": {"x": "k_i_n_per_mm", "x_bounds": [2.5, 30.0],
                               "y": "k_side_n_per_mm", "y_bounds": [1.0, 8.0],
                               "max_points": 24, "resolution": 0.1}},
     "morris": {"name": "m", "kind": "morris", "runner": "loop-model", "fixed": LOOP,
                "morris": {"trajectories": 4, "seed": 1},
-               "parameters": {"k_internal_n_per_mm": [10.0, 30.0],
+               "parameters": {"k_i_n_per_mm": [10.0, 30.0],
                               "k_side_n_per_mm": [1.0, 4.0]}},
 }
 FIGURE = {"adaptive": "fig-map", "morris": "fig-indices"}
@@ -28,7 +28,7 @@ def report(request, tmp_path_factory):
     out = tmp_path_factory.mktemp(request.param)
     st = study_from_dict(KINDS[request.param])
     run_study(st, out, n_workers=1, progress=False)
-    from cosim.study_plots import study_figures
+    from cosim.study.plots import study_figures
 
     study_figures(st, out)
     return request.param, out, study_report(out)

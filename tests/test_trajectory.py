@@ -1,5 +1,5 @@
-"""The trajectory source FMU (trajectory/, on the shared glue cglue/): its outputs are the
-scenario's signals to the last bit (cosim.scenario.quintic, the load step, the feedback
+"""The trajectory source FMU (fmus/trajectory/, on the shared glue fmus/cglue/): its outputs are
+the scenario's signals to the last bit (cosim.engine.scenario.quintic, the load step, the feedback
 switch), sampled and held; misuse is refused with a message, never a crash; and the system
 with it runs exactly as the system fed by the master's ``inputs`` pseudo-component."""
 
@@ -15,9 +15,9 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim.master import Master
-from cosim.run import RECORD, ensure_fmus, system
-from cosim.scenario import load_scenario, quintic, scenario_from_dict
+from cosim.engine.master import Master
+from cosim.engine.run import RECORD, ensure_fmus, system
+from cosim.engine.scenario import load_scenario, quintic, scenario_from_dict
 from fmus.slave import ERROR, OK, FMUSlave
 from fmus.trajectory.build import ensure_trajectory_fmus
 from fmus.trajectory.variables import POSE_OUTPUTS, VARIABLES, WRENCH_OUTPUTS, parameters
@@ -138,7 +138,7 @@ def test_system_with_the_source_equals_the_inputs_pseudo_component(name, changes
     """Gauss-Seidel, the main job's coupling: exactly equal (0.0), so the switch to the source
     FMU left the paper's runs unchanged."""
     if changes is None:  # a load step on the plate at 0.15 s
-        sc = scenario_from_dict({"name": "load", "controller": {"k_internal_n_per_mm": 15.0},
+        sc = scenario_from_dict({"name": "load", "controller": {"k_i_n_per_mm": 15.0},
                                  "motion": {"end_time_s": 0.4, "move_time_s": 0.2},
                                  "disturbance": {"wrench": [2.0, 0, -5.0, 0, 0.1, 0],
                                                  "wrench_on_s": 0.15}})
