@@ -35,8 +35,12 @@ HERE = Path(__file__).resolve()
 
 
 def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
-    from cosim.engine.inprocess import run_inprocess
-    from cosim.engine.scenario import load_scenario
+    try:
+        from cosim.engine.inprocess import run_inprocess
+        from cosim.engine.scenario import load_scenario
+    except ImportError:  # a --baseline checkout from before cosim/engine/ (f942d65)
+        from cosim.inprocess import run_inprocess
+        from cosim.scenario import load_scenario
 
     sc = next(iter(load_scenario(name).variants()))
     walls, cpus, res = [], [], None
