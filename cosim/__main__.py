@@ -287,7 +287,8 @@ def _parser() -> argparse.ArgumentParser:
     add_build_arguments(b)
     s = sub.add_parser("study", help="run a parameter study on Dask (by name or file)")
     s.set_defaults(func=_study_cmd)
-    s.add_argument("study", help="a study of cosim/studies/ (stability-map) or a study file")
+    s.add_argument("study", help="a study of cosim/studies/ by its name or its folder's "
+                   "(stability_map or stability-map: cosim list), or a study file")
     s.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     s.add_argument("--connect-timeout", type=float, default=10.0,
                    help="seconds to reach the scheduler before giving up (10)")
@@ -309,7 +310,8 @@ def _parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="(re)make the HTML report of a run or a study, or the "
                         "index of a folder of runs, from the recorded files")
     rp.set_defaults(func=_report_cmd)
-    rp.add_argument("path", help="run or study folder (or a run or study name)")
+    rp.add_argument("path", help="run or study folder, a run name, or any study name that "
+                    "cosim study takes (stability_map or stability-map)")
     rp.add_argument("--animate", action="store_true", help="animate a run first if it has no GIF")
     return ap
 

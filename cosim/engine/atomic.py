@@ -65,13 +65,16 @@ def write_text(path: Path, text: str) -> Path:
 
 
 def save_figure(fig, path: Path, **kwargs) -> Path:
-    """``fig.savefig(path, **kwargs)``, through a temporary file (a file object: straight)."""
+    """``fig.savefig(path, **kwargs)`` without the version stamp
+    (:func:`models.reproducible.save_figure`), through a temporary file (a file object:
+    straight)."""
+    from models.reproducible import save_figure as save
+
     if hasattr(path, "write"):
-        fig.savefig(path, **kwargs)
-        return path
+        return save(fig, path, **kwargs)
     path = Path(path)
-    return write_file(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:] or None,
-                                                    **kwargs))
+    return write_file(path, lambda tmp: save(fig, tmp, format=path.suffix[1:] or None,
+                                             **kwargs))
 
 
 def incomplete_name(final: Path) -> Path:

@@ -177,11 +177,15 @@ class MesherMissingError(ModelError, ImportError):
     """netgen/ngsolve are not installed (the optional [fe] extra)."""
 
 
-def require_mesher() -> None:
-    """Refuse, with how to install them, if netgen/ngsolve are missing."""
+def _has_mesher() -> bool:
     import importlib.util
 
-    if importlib.util.find_spec("ngsolve") is None or importlib.util.find_spec("netgen") is None:
+    return all(importlib.util.find_spec(m) is not None for m in ("ngsolve", "netgen"))
+
+
+def require_mesher() -> None:
+    """Refuse, with how to install them, if netgen/ngsolve are missing."""
+    if not _has_mesher():
         raise MesherMissingError('meshing a plate design needs netgen/ngsolve: pip install -e '
                                  '".[fe]" (the committed reduced bodies need neither)')
 
