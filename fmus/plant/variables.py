@@ -106,6 +106,11 @@ def _table(p: Params, pp: PlantParams) -> list[Variable]:
                       "(false: free swing hinges)", None, bool(fr.swing_gearheads_unpowered),
                       schema.flag("swing_gearheads_unpowered"),
                       ("plant_params", "friction", "swing_gearheads_unpowered")))
+    v.append(Variable("friction_in_solver", "Boolean", par, "fixed",
+                      "the gear friction's bristle formulation, inside the solver (plant.toml "
+                      "[friction] formulation = 'bristle'); false: the stick-slip connector "
+                      "whose levels are set between sub-steps ('stick-slip')", None,
+                      fr.in_solver, schema.flag("friction_in_solver"), ("friction",)))
     real("offset_std_deg", "std of the seeded encoder zero offsets", "deg",
          math.degrees(pp.calibration.offset_std), 0.0, 5.0, schema.DEG,
          ("plant_params", "calibration", "offset_std"))
@@ -209,6 +214,8 @@ def stepper_from_values(values: dict, params_dir=None):
             options[where[0]] = si
         elif kind == "plate":
             pp = pp.replace("plate", plate="fe" if si else "springs")
+        elif kind == "friction":
+            pp = pp.replace("friction", formulation="bristle" if si else "stick-slip")
         else:
             pose[where[0]] = si
     if not options.pop("sensor_noise"):
@@ -218,13 +225,15 @@ def stepper_from_values(values: dict, params_dir=None):
 
 
 def study_fields() -> tuple[schema.Field, ...]:
-    """The plant parameters a study may vary, as schema fields (optional, in file units)."""
+    """The plant parameters a study may vary, as schema fields (optional, in file units):
+    the Real ones and the friction formulation (the other switches are the scenario's)."""
     from dataclasses import replace
 
     skip = {"redundant", "offset_seed"} | {f"{n}0_{u}" for n, u in zip(POSE, POSE_UNITS,
                                                                         strict=True)}
     return tuple(replace(v.field, default=None, factor=1.0)
-                 for v in PARAMETERS if v.name not in skip and v.type == "Real")
+                 for v in PARAMETERS if v.name not in skip
+                 and (v.type == "Real" or v.name == "friction_in_solver"))
 
 
 def study_parameters(params: dict) -> dict:

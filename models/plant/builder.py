@@ -17,15 +17,18 @@ Drives. Every geared joint has a rotor coordinate (reflected rotor inertia), a g
 rotor and link (torsional stiffness with a dead zone of +-backlash/2) and the gear train's
 friction between rotor and housing (:mod:`models.plant.friction`: Coulomb, viscous and
 static friction whose level grows with the transmitted torque, by a forward and a backward
-efficiency; a symbolic user function inside the implicit step). A driven joint adds a PD
+efficiency; plant.toml [friction] formulation: Exudyn's stick-slip connector, its levels set
+between sub-steps, or a bristle whose law is a symbolic user function inside the implicit
+step). A driven joint adds a PD
 position servo on the rotor (spring-damper to the encoder target, torque saturated at the
 motor's limit, which gives the peak torque at the output while driving forward). The
 encoder zero offset c makes the servo hold the rotor at target - c. Non-redundant: the
 swing motors are off; their gearheads stay on the hinges (plant.toml [friction]
 swing_gearheads_unpowered) or the hinges are free. The saturation, the dead zone and the
 stops' one-sided damping are symbolic user functions (Exudyn's expression trees, evaluated
-in C++ inside the implicit step), and so is the gear friction: every switch implicit, no
-Python inside the solver.
+in C++ inside the implicit step), and so is the bristle gear friction: every switch
+implicit, no Python inside the solver (stick-slip: only its levels are set before each
+sub-step from the state).
 
 Joint stops. Each of the nine link angles has the prototype's mechanical range
 (prototype.toml [joint_limits]); beyond it a penalty spring-damper to ground pushes the link
@@ -57,7 +60,7 @@ from ..geometry import frames, input_points, nominal_pose, rotation
 from ..kinematics import elbows, inverse_kinematics, joint_ranges
 from ..parameters import Params
 from ..statics import GRAVITY, SIDES
-from .friction import add_gear_friction, add_ties, tie
+from .friction import add_gear_friction, add_stick_slip, add_ties, tie
 from .gear import GAP_STIFFNESS_FRACTION, dead_zone_force, symbolic_clip
 from .params import PlantParams
 
@@ -85,8 +88,9 @@ class PlantHandles:
     oServos: list = field(default_factory=list)  # per driven joint
     oGears: list = field(default_factory=list)  # per geared joint
     oFriction: list = field(default_factory=list)  # per geared joint (models.plant.friction)
-    nBristles: list = field(default_factory=list)  # per geared joint: the bristle (1 coord.)
-    oTies: list = field(default_factory=list)  # per geared joint: the static start's ties
+    nFrictionData: list = field(default_factory=list)  # stick-slip: the connectors' data nodes
+    nBristles: list = field(default_factory=list)  # bristle: per geared joint (1 coord.)
+    oTies: list = field(default_factory=list)  # bristle: the static start's ties
     oFreeTies: list = field(default_factory=list)  # and those of a static solve without it
     oClosures: list = field(default_factory=list)
     oSpheres: list = field(default_factory=list)
@@ -338,8 +342,9 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     Servo (ground -> rotor, u = rotor angle, ``offset`` = the set-point target - c):
     F = clip(kp (u - offset) + kd v, -limit, limit), the torque on the rotor -F.
     Gear (rotor -> link): :func:`~models.plant.gear.gear_force`. Friction (ground -> rotor):
-    :mod:`models.plant.friction`, its level from the gear torque, inside the solver; a tie
-    holds the rotor at its start angle in the static start only.
+    :mod:`models.plant.friction`, its level from the gear torque, sticking at the start:
+    stick-slip, Exudyn's connector (levels set between sub-steps); bristle, inside the
+    solver, a tie holding the rotor at its start angle in the static start only.
     """
     fr = pp.friction
     nR = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[q_rotor0]))
@@ -365,7 +370,12 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
                         lambda u, v, k, d, off: dead_zone_force(u, v, k, d, off, symbolic_clip))
     else:  # no backlash: the plain spring-damper (offset 0)
         mbs.SetObjectParameter(h.oGears[-1], "offset", 0.0)
-    if not fr.active:  # no friction: no friction object
+    if not fr.active:  # no friction: no friction object (nor an unused data node)
+        return
+    if not fr.in_solver:
+        o, nD = add_stick_slip(mbs, fr, mGround, mR, q_rotor0)
+        h.nFrictionData.append(nD)
+        h.oFriction.append(o)
         return
     o, nZ = add_gear_friction(mbs, pp, nR, link[0], link[1], h.symbolic)
     h.oFriction.append(o)
@@ -475,11 +485,15 @@ def solve_static(mbs, h: PlantHandles, tolerance: float = 1e-10) -> None:
     ss.staticSolver.newton.maxIterations = 25
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.solution.file.write = False
+    # stick-slip: its connectors off; bristle: the bristles held straight
+    off = [] if h.oFreeTies else h.oFriction
     tie(mbs, h.oFreeTies, True)
+    tie(mbs, off, False)
     try:
         ok = mbs.SolveStatic(ss)
     finally:
         tie(mbs, h.oFreeTies, False)
+        tie(mbs, off, True)
     if not ok:
         raise RuntimeError(f"static solve failed (redundant={h.redundant}, pose0 "
                            f"{h.pose0.tolist()})")

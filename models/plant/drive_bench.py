@@ -3,12 +3,24 @@ built by the plant's own :func:`~models.plant.builder.add_gearhead`) turning a s
 given inertia against a load torque. For checking the drive's physics alone (forward and
 backward efficiency, self-locking, stick-slip) and for choosing a gearhead.
 
->>> import math
->>> b = DriveBench(servo=False)  # 0.3 N m on the link, on without a jerk: below the break-away
->>> rows = b.run(1.0, load=lambda t: 0.3 * (0.5 - 0.5 * math.cos(math.pi * min(2 * t, 1.0))))
->>> abs(b.rotor_angle()) < 1e-3  # rows: t, rotor, link, gear, motor, friction torque
+>>> b = DriveBench(servo=False)
+>>> b.set_load(0.5)          # [N m] on the link: below the break-away torque
+>>> rows = b.run(0.5)     # t, rotor, link, gear, motor, friction torque
+>>> abs(b.rotor_angle()) < 1e-3
 True
->>> round(b.friction.fr.breakaway_backdrive_torque(), 2)  # [N m]
+>>> round(b.friction.fr.breakaway_backdrive_torque(), 2)  # [N m] (stick-slip, the default)
+3.0
+
+The bristle formulation (plant.toml [friction] formulation) breaks away far lower; 0.3 N m
+on the link, on without a jerk:
+
+>>> import math
+>>> bristle = load_plant_params().replace("friction", formulation="bristle")
+>>> b = DriveBench(plant_params=bristle, servo=False)
+>>> rows = b.run(1.0, load=lambda t: 0.3 * (0.5 - 0.5 * math.cos(math.pi * min(2 * t, 1.0))))
+>>> abs(b.rotor_angle()) < 1e-3
+True
+>>> round(b.friction.fr.breakaway_backdrive_torque(), 2)
 0.39
 """
 
@@ -49,6 +61,7 @@ class DriveBench:
         h.i_rotor = np.array([mbs.GetNodeODE2Index(h.nRotors[0])])
         h.i_link = np.full(9, mbs.GetNodeODE2Index(nL))
         self.friction = GearFriction(mbs, h, self.pp)
+        self.friction.update(0.0)
         self.dt = self.pp.solver.internal_step if step is None else float(step)
         ss = self.ss = implicit_settings(self.pp, self.dt)
         self.solver = exu.MainSolverImplicitSecondOrder()
@@ -75,6 +88,7 @@ class DriveBench:
                 self.set_target(target(t1))
             if load is not None:
                 self.set_load(load(t1))
+            self.friction.update(self.dt)
             if not self._solve(self.time, t1):
                 raise RuntimeError(f"drive bench: solver failed at t = {self.time:.4f} s")
             self.time = t1

@@ -31,6 +31,10 @@ class Drive:
     backlash: float  # [rad], total
 
 
+#: the gear friction's formulations (plant.toml [friction] formulation, models.plant.friction)
+FORMULATIONS = ("stick-slip", "bristle")
+
+
 @dataclass(frozen=True)
 class Friction:
     """Gear-train friction of every gearhead, referred to the joint (output) side."""
@@ -39,25 +43,37 @@ class Friction:
     backward_efficiency: float  # motor / output torque while the load drives (<= 0: locks)
     coulomb: float  # [N m] load-independent (no-load) kinetic friction
     static_ratio: float  # static / kinetic friction (stiction), >= 1
-    gear_stages: int  # stages of the gear train (the static efficiencies compound per stage)
     stribeck_velocity: float  # [rad/s] decay of the static excess with the speed
     viscous: float  # [N m s/rad]
-    sticking_stiffness: float  # [N m/rad] bristle stiffness sigma_0 (regularisation)
-    sticking_damping: float  # [N m s/rad] bristle damping sigma_1
     swing_gearheads_unpowered: bool  # non-redundant: the swing gearheads stay, motors off
+    formulation: str  # FORMULATIONS: "stick-slip" (levels between sub-steps) | "bristle"
+    # stick-slip only: the connector's spring-damper while sticking (regularisation)
+    sticking_stiffness: float  # [N m/rad]
+    sticking_damping: float  # [N m s/rad]
+    # bristle only
+    gear_stages: int  # stages of the gear train (the static efficiencies compound per stage)
+    bristle_stiffness: float  # [N m/rad] LuGre bristle stiffness sigma_0 (regularisation)
+    bristle_damping: float  # [N m s/rad] LuGre bristle damping sigma_1
 
     @property
     def active(self) -> bool:
         return (self.coulomb > 0.0 or self.forward_efficiency < 1.0
                 or self.backward_efficiency < 1.0 or self.viscous > 0.0)
 
+    @property
+    def in_solver(self) -> bool:
+        """The bristle formulation (the friction law inside Exudyn's Newton iteration)."""
+        return self.formulation == "bristle"
+
     def static_efficiencies(self) -> tuple[float, float]:
-        """(forward, backward) efficiency at break-away: the mesh friction of each of the
-        gear_stages equal stages r_s times the kinetic one, its loss in proportion (1/eta - 1
-        forward, 1 - eta backward per stage), compounded over the stages. A train that
-        self-locks running (eta_b <= 0) locks at rest with 1 - r_s (1 - eta_b); a stage that
-        locks at rest locks the train (the value returned is then that stage's, <= 0)."""
-        n, r_s = self.gear_stages, self.static_ratio
+        """(forward, backward) efficiency at break-away: the mesh friction of each of n equal
+        stages r_s times the kinetic one, its loss in proportion (1/eta - 1 forward, 1 - eta
+        backward per stage), compounded over the stages. Bristle: n = gear_stages;
+        stick-slip: n = 1 (its connector scales the whole train's level by r_s, at rest
+        eta_b,s = 1 - r_s (1 - eta_b)). A train that self-locks running (eta_b <= 0) locks
+        at rest with 1 - r_s (1 - eta_b); a stage that locks at rest locks the train (the
+        value returned is then that stage's, <= 0)."""
+        n, r_s = (self.gear_stages if self.in_solver else 1), self.static_ratio
         eta_f = (1.0 + r_s * (self.forward_efficiency ** (-1.0 / n) - 1.0)) ** -n
         eta_b = self.backward_efficiency
         if eta_b <= 0.0:
@@ -169,12 +185,15 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("backward_efficiency", "backward_efficiency", 1.0, -2.0, 1.0),
         _n("coulomb_friction_nm", "coulomb", 1.0, 0.0, 2.0),
         _n("static_friction_ratio", "static_ratio", 1.0, 1.0, 5.0),
-        schema.integer("gear_stages", "gear_stages", 1, 12),
         _n("stribeck_velocity_deg_per_s", "stribeck_velocity", _DEG, 1e-3, 1e3),
         _n("viscous_friction_nms_per_rad", "viscous", 1.0, 0.0, 10.0),
+        schema.flag("swing_gearheads_unpowered", "swing_gearheads_unpowered"),
+        schema.choice("formulation", FORMULATIONS, "formulation"),
         _n("sticking_stiffness_nm_per_rad", "sticking_stiffness", 1.0, 10.0, 1e7),
         _n("sticking_damping_nms_per_rad", "sticking_damping", 1.0, 0.0, 1e4),
-        schema.flag("swing_gearheads_unpowered", "swing_gearheads_unpowered"),
+        schema.integer("gear_stages", "gear_stages", 1, 12),
+        _n("bristle_stiffness_nm_per_rad", "bristle_stiffness", 1.0, 10.0, 1e7),
+        _n("bristle_damping_nms_per_rad", "bristle_damping", 1.0, 0.0, 1e4),
     ]),
     "calibration": (Calibration, [
         _n("offset_std_deg", "offset_std", _DEG, 0.0, 5.0),

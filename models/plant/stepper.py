@@ -8,8 +8,11 @@
 
 A communication step is one call of Exudyn's implicit solver (generalized-alpha, sparse LU)
 over n equal sub-steps of at most ``[solver] internal_step_ms``. The drives' saturation,
-backlash, gear friction and the stops are symbolic forces of the model (models.plant.builder,
-models.plant.friction): no Python runs inside the solver. Two things happen around the call:
+backlash, the stops and the bristle gear friction are symbolic forces of the model
+(models.plant.builder, models.plant.friction): no Python runs inside the solver. With the
+stick-slip gear friction (plant.toml [friction] formulation, the default) the call is one
+per sub-step, its levels set from the state before each. Two things happen around the
+call:
 
 * new servo targets jump the servo torque at the communication point; the jump goes into the
   start-of-step accelerations, otherwise the one-step integrator spreads it over the first
@@ -36,6 +39,7 @@ from ..parameters import Params, load_params
 from . import readouts as ro
 from .builder import build_plant, motor_torque_limit, set_external_wrench
 from .friction import GearFriction, tie
+from .friction import configure as configure_friction
 from .params import PlantParams, field, load_plant_params
 from .sensor import SignalChain, calibration_matrix
 
@@ -51,10 +55,10 @@ RETRIES = 3
 
 def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     """Exudyn's settings for stepping a plant (or a part of it) by sub-steps ``dt`` [s]:
-    generalized-alpha with the [solver] spectral radius, modified Newton, sparse LU, no
-    file. Fixed sub-steps: a communication step whose Newton
-    fails is redone by :meth:`PlantStepper.step` in halves (Exudyn's own adaptive steps would
-    not restore exactly: :meth:`PlantStepper.get_state`)."""
+    generalized-alpha with the [solver] spectral radius, modified Newton, sparse LU, the
+    stick-slip friction's switch iterations, no file. Fixed sub-steps: a communication step
+    whose Newton fails is redone by :meth:`PlantStepper.step` in halves (Exudyn's own
+    adaptive steps would not restore exactly: :meth:`PlantStepper.get_state`)."""
     ss = exu.SimulationSettings()
     ti = ss.timeIntegration
     ti.endTime, ti.numberOfSteps = dt, 1
@@ -62,6 +66,8 @@ def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = pp.solver.newton_relative_tolerance
     ti.verboseMode, ti.adaptiveStep = 0, False
+    if not pp.friction.in_solver:
+        configure_friction(ss)
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.solution.file.write = False
     return ss
@@ -105,6 +111,7 @@ class PlantStepper:
         self._i_link = self.h.i_link
         self._tmax = motor_torque_limit(self.p, self.pp)
         self.friction = GearFriction(self.mbs, self.h, self.pp)
+        self.friction.update(0.0)
         self.settled = self._settle()
         self.targets = self.h.q0.copy()
         self._applied = self.h.q0[drv] - self.h.offsets[drv]  # servo set-points the step saw
@@ -133,6 +140,8 @@ class PlantStepper:
         st.numberOfLoadSteps = 1
         st.adaptiveStep = True  # the backlash's kinks: smaller load steps where needed
         st.newton.maxIterations = 30
+        if not self.pp.friction.in_solver:
+            configure_friction(ss)
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         sd = self.mbs.systemData
@@ -153,6 +162,7 @@ class PlantStepper:
             state = start
         for conf in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetSystemState([list(v) for v in state], configuration=conf)
+        self.friction.update(0.0)
         return state is not start
 
     def _init_solver(self) -> None:
@@ -238,13 +248,24 @@ class PlantStepper:
             self._h = h
 
     def _solve(self, t0: float, t1: float) -> bool:
-        """Exudyn's steps from t0 to t1: one solver call (no Python runs inside it, where a
-        callback would deadlock hosts that embed Python, such as fmi-sim and ecos)."""
+        """Exudyn's steps from t0 to t1: one solver call, or with stick-slip gear friction one
+        per sub-step, its friction levels set from the state before each (models.plant.friction:
+        a Python callback inside Exudyn's solver would deadlock in hosts that embed Python,
+        such as fmi-sim and ecos)."""
         self._jump_restart()
         it = self.solver.it
-        it.startTime, it.endTime = t0, t1
-        if not self.solver.SolveSteps(self.mbs, self.ss):
-            return False
+        if self.friction.between_sub_steps:
+            n = max(1, round((t1 - t0) / self._h))
+            for k in range(n):
+                self.friction.update(self._h)
+                it.startTime = t0 + k * self._h
+                it.endTime = t1 if k == n - 1 else t0 + (k + 1) * self._h
+                if not self.solver.SolveSteps(self.mbs, self.ss):
+                    return False
+        else:
+            it.startTime, it.endTime = t0, t1
+            if not self.solver.SolveSteps(self.mbs, self.ss):
+                return False
         if not np.all(np.isfinite(self.mbs.systemData.GetODE2Coordinates())):
             return False
         self._filter_records(t0)
@@ -351,6 +372,10 @@ class PlantStepper:
         self.signal.rng.bit_generator.state = s["rng"]
         self._sample = s["sample"].copy()
         self._last_good = s["last_good"].copy()
+        # stick-slip: the friction levels from the true state, not from the shifted start
+        # values
+        true = s["system"]
+        self.friction.prime(true[0], true[1], true[4], h)
 
     # --- outputs (models.plant.readouts) ------------------------------------------------
     def joint_angles(self) -> np.ndarray:
