@@ -1,10 +1,12 @@
 """Convergence of the friction plant with its internal step, through the exported SSP (not a
-test).
+test), for both gear-friction formulations (plant.toml [friction] formulation).
 
     python bench/bench_friction_convergence.py [--steps 2 1 0.5 0.25] [--scenarios fig13b fig13c]
+        [--formulations stick-slip bristle]
 
-For each scenario and internal step h: the package ``cosim export --ssp`` writes, with the
-plant's ``internal_step_ms`` bound to h, run as ``cosim run --ssp`` does
+For each formulation, scenario and internal step h: the package ``cosim export --ssp``
+writes, with the plant's ``internal_step_ms`` bound to h and ``friction_in_solver`` to the
+formulation, run as ``cosim run --ssp`` does
 (cosim.engine.run.run_package). Prints the standing internal force (rms |f_i| over 3-6 s), the
 successive differences |F(h) - F(h/2)|, the observed order log2 of their ratios, the
 production step's (the first) deviation from the finest in %, and the largest pose
@@ -23,9 +25,10 @@ from pathlib import Path
 import numpy as np
 
 
-def export_with_internal_step(name: str, path: Path, step_ms: float) -> Path:
+def export_with_internal_step(name: str, path: Path, step_ms: float,
+                              formulation: str = "stick-slip") -> Path:
     """The scenario's SSP package (as ``cosim export --ssp`` writes it) with the plant's
-    internal_step_ms bound to ``step_ms``."""
+    internal_step_ms bound to ``step_ms`` and friction_in_solver to ``formulation``."""
     from dataclasses import asdict, replace
 
     from cosim.engine.scenario import load_scenario
@@ -34,7 +37,9 @@ def export_with_internal_step(name: str, path: Path, step_ms: float) -> Path:
 
     sc = load_scenario(name)
     comps, cons = scenario_system(sc)
-    comps = [replace(c, parameters={**c.parameters, "internal_step_ms": float(step_ms)})
+    bind = {"internal_step_ms": float(step_ms),
+            "friction_in_solver": formulation == "bristle"}
+    comps = [replace(c, parameters={**c.parameters, **bind})
              if c.name == "plant" else c for c in comps]
     return write_ssp(path, sc.name, comps, cons, sc.coupling, sc.end_time_s,
                      scenario=asdict(sc))
@@ -50,6 +55,8 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=float, nargs="+", default=[2.0, 1.0, 0.5, 0.25])
     ap.add_argument("--scenarios", nargs="+", default=["fig13b", "fig13c"])
+    ap.add_argument("--formulations", nargs="+", default=["stick-slip", "bristle"],
+                    choices=["stick-slip", "bristle"])
     args = ap.parse_args()
     from cosim.engine.inprocess import on_the_grid
     from cosim.engine.run import run_package
@@ -57,18 +64,20 @@ def main() -> int:
     steps = sorted(args.steps, reverse=True)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        for name in args.scenarios:
+        for form, name in ((f, n) for f in args.formulations for n in args.scenarios):
             runs, walls = {}, {}
             for h in steps:
-                bound = export_with_internal_step(name, tmp / f"{name}_{h:g}ms.ssp", h)
+                tag = f"{name}_{form}_{h:g}ms"
+                bound = export_with_internal_step(name, tmp / f"{tag}.ssp", h, form)
                 t0 = time.perf_counter()
                 res = run_package(bound, results=tmp / "results", progress=False,
-                                  name=f"{name}_{h:g}ms").series
+                                  name=tag).series
                 walls[h] = time.perf_counter() - t0
                 runs[h] = on_the_grid(res)
             f = {h: standing(runs[h]) for h in steps}
             ref = runs[steps[-1]]
-            print(f"{name} through the SSP (cosim run --ssp), standing internal force "
+            print(f"{name}, {form} friction, through the SSP (cosim run --ssp), standing "
+                  f"internal force "
                   f"(rms |f_i|, 3-6 s) against the plant's internal step:")
             prev = None
             diffs = []

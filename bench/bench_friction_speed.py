@@ -1,4 +1,6 @@
-"""Speed of the friction plant, its solver settings, and today's plant beside it (not a test).
+"""Speed of the friction plant in both gear-friction formulations (plant.toml [friction]
+formulation), the bristle one's solver settings, and another version's plant beside it (not
+a test).
 
     python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings]
 
@@ -6,11 +8,13 @@ Prints the machine's load, then medians over the repeats, as real-time factors (
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 
 * fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), and the FMU
-  overhead over in-process;
+  overhead over in-process, for each formulation, and the bristle one's speed-up over the
+  stick-slip one (the default);
 * with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
   that version's plant, in a child process, measured in this run, and the speed-up;
-* with ``--settings``: fig13b and fig13c in-process for each candidate solver setting
+* with ``--settings``: the bristle formulation's fig13b, fig13c and fig12 at k = 10 N/mm
+  in-process for each candidate solver setting
   (internal step, Newton tolerance), with the deviations from the 0.25 ms reference (the
   criteria of tests/test_plant_accuracy.py): the setting chosen in plant.toml [solver] is
   the fastest that holds them with a margin. Exudyn's fast module: run the script with
@@ -53,7 +57,7 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
     return sc.end_time_s / statistics.median(walls), res
 
 
-def _rtf_fmus(name: str, repeat: int) -> float:
+def _rtf_fmus(name: str, repeat: int, plant: dict | None = None) -> float:
     from cosim.engine.master import Master
     from cosim.engine.run import RECORD, ensure_fmus, system
     from cosim.engine.scenario import load_scenario
@@ -62,7 +66,7 @@ def _rtf_fmus(name: str, repeat: int) -> float:
     fmus = ensure_fmus()
     walls = []
     for _ in range(repeat):
-        comps, cons, inputs = system(sc, fmus)
+        comps, cons, inputs = system(sc, fmus, parameters={"plant": plant or {}})
         m = Master(comps, cons, coupling=sc.coupling)
         t0 = time.perf_counter()
         m.run(sc.end_time_s, inputs, RECORD, progress=False)
@@ -85,8 +89,8 @@ def settings_table(repeat: int) -> None:
     from models.plant.params import load_plant_params
 
     ref = np.load(HERE.parents[1] / "tests" / "data" / "plant_reference.npz")
-    pp = load_plant_params()
-    scale = _standing(ref["fig13b_friction_0.25ms"])
+    pp = load_plant_params().replace("friction", formulation="bristle")
+    scale = _standing(ref["fig13b_bristle_0.25ms"])
     print("solver settings (in-process, against the 0.25 ms reference: the standing force F, "
           "the rms internal-force difference in % of fig13b's standing force, the largest "
           "pose difference; criteria 2 %, 2 %, 0.05 mm, 0.05 deg):")
@@ -100,7 +104,7 @@ def settings_table(repeat: int) -> None:
             except Exception as exc:  # a setting may not run at all: say so
                 cells.append(f"{name} failed ({type(exc).__name__})")
                 continue
-            run, fine = _grid(res), ref[f"{name}_friction_0.25ms"]
+            run, fine = _grid(res), ref[f"{name}_bristle_0.25ms"]
             n = min(len(run), len(fine))
             dev = 100 * (_standing(run) / _standing(fine) - 1)
             df = np.linalg.norm(run[:n, 1:4] - fine[:n, 1:4], axis=1)
@@ -131,12 +135,23 @@ def main() -> int:
     load = os.getloadavg()
     print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
           f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
-    rtf_in, _ = _rtf_inprocess("fig13c", args.repeat)
-    cpu_in = _rtf_inprocess.cpu
-    rtf_fmu = _rtf_fmus("fig13c", args.repeat)
-    print(f"fig13c in-process:       {rtf_in:5.1f}x real time ({cpu_in:.1f}x by CPU time)")
-    print(f"fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
-          f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)")
+    from models.plant.params import FORMULATIONS, load_plant_params
+
+    speeds = {}
+    for form in FORMULATIONS:
+        pp = load_plant_params().replace("friction", formulation=form)
+        rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_params=pp)
+        cpu_in = _rtf_inprocess.cpu
+        rtf_fmu = _rtf_fmus("fig13c", args.repeat, {"friction_in_solver": form == "bristle"})
+        speeds[form] = rtf_in, cpu_in, rtf_fmu
+        print(f"{form:10s} fig13c in-process:       {rtf_in:5.1f}x real time "
+              f"({cpu_in:.1f}x by CPU time)")
+        print(f"{form:10s} fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
+              f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)", flush=True)
+    (a, ca, fa), (b, cb, fb) = speeds["stick-slip"], speeds["bristle"]
+    print(f"bristle over stick-slip: {b / a:.2f}x in-process ({cb / ca:.2f}x by CPU time: "
+          f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs")
+    rtf_in, cpu_in = speeds[load_plant_params().friction.formulation][:2]
     if args.baseline is not None:
         env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
         out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat",
@@ -146,6 +161,7 @@ def main() -> int:
         base = child["rtf"]
         print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]}: "
               f"{base:5.1f}x real time ({child['cpu']:.1f}x by CPU time); this plant "
+              f"(its default formulation) "
               f"{rtf_in / base:.2f}x faster ({cpu_in / child['cpu']:.2f}x by CPU time: the "
               f"figure to trust on a shared machine)")
     if args.settings:
