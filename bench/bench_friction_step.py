@@ -1,12 +1,15 @@
 """How the gear friction's results depend on the plant's internal step (not a test).
 
-    python bench/bench_friction_step.py [--steps 4 2 1 0.5 0.25] [--formulations stick-slip bristle]
+    python bench/bench_friction_step.py [--steps 4 2 1 0.5 0.25]
+        [--formulations stick-slip bristle]
 
-Runs fig13b and fig13c in-process (cosim.engine.inprocess, the friction plant, each gear-friction
-formulation of plant.toml [friction]) at each internal step [ms] and prints, against the finest step: the standing internal force (rms |f_i| over 3-6 s)
-and its difference, the rms difference of the internal forces over the run in % of the
-finest standing force, and the largest pose differences. (In-process; through the exported
-SSP: bench/bench_friction_convergence.py.)
+Runs fig13b and fig13c in-process (cosim.engine.inprocess, the friction plant, each
+gear-friction formulation of plant.toml [friction]) at each internal step [ms] and prints,
+against the finest step: the standing internal force (rms |f_i| over 3-6 s) and its
+difference, the rms difference of the internal forces over the run in % of the finest
+standing force, and the largest pose differences. Stick-slip: where a gearhead sticks
+depends on the step (a continuum of sticking states), so the differences do not shrink
+steadily with it. (In-process; through the exported SSP: bench/bench_friction_convergence.py.)
 """
 
 from __future__ import annotations
