@@ -108,3 +108,37 @@ def test_friction_reverses_with_the_motion_without_chatter_and_independent_of_th
     assert np.abs(coarse[:, 1] - fine[:, 1]).max() < 0.005 * 0.05  # 0.5 % of the amplitude
     rms = np.sqrt(np.mean((coarse[:, 5] - fine[:, 5]) ** 2))
     assert rms < 0.05 * np.abs(coarse[:, 5]).max()
+
+
+def test_one_switch_selects_the_formulation_and_the_plant_fmu_binds_it():
+    """plant.toml [friction] formulation (default stick-slip) and the plant FMU's Boolean
+    friction_in_solver; the stepper solves a communication step per sub-step only for
+    stick-slip; a misspelt formulation or a non-Boolean is refused, naming the value."""
+    from fmus.plant.variables import check_parameter, stepper_from_values
+    from models.errors import ParameterError
+    from models.plant.friction import BristleFriction, StickSlipFriction
+    from models.plant.params import plant_params_from_dict
+    from models.schema import read_toml
+
+    assert PP.friction.formulation == "stick-slip"
+    default, bristle = stepper_from_values({}), stepper_from_values({"friction_in_solver": True})
+    assert isinstance(default.friction, StickSlipFriction) and default.friction.between_sub_steps
+    assert isinstance(bristle.friction, BristleFriction)
+    assert not bristle.friction.between_sub_steps
+    with pytest.raises(ValueError, match="friction_in_solver = 1 must be true or false"):
+        check_parameter("friction_in_solver", 1)
+    data = read_toml(PP.source, what="plant parameter file")
+    data["friction"]["formulation"] = "lugre"
+    with pytest.raises(ParameterError, match="lugre"):
+        plant_params_from_dict(data)
+
+
+def test_the_bristle_parameters_do_not_touch_the_stick_slip_formulation():
+    """gear_stages and the bristle's stiffness and damping apply to the bristle formulation
+    only: the stick-slip drive runs bit for bit the same with other values."""
+    other = PP.replace("friction", gear_stages=2, bristle_stiffness=1e4, bristle_damping=50.0)
+    assert other.friction.breakaway_backdrive_torque() == PP.friction.breakaway_backdrive_torque()
+    runs = [DriveBench(plant_params=pp).run(0.3, target=lambda t: 0.5 * t,
+                                            load=lambda t: -0.3 * min(t / 0.1, 1.0))
+            for pp in (PP, other)]
+    assert np.array_equal(runs[0], runs[1])
