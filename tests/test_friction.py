@@ -114,7 +114,7 @@ def test_one_switch_selects_the_formulation_and_the_plant_fmu_binds_it():
     """plant.toml [friction] formulation (default stick-slip) and the plant FMU's Boolean
     friction_in_solver; the stepper solves a communication step per sub-step only for
     stick-slip; a misspelt formulation or a non-Boolean is refused, naming the value."""
-    from fmus.plant.variables import check_parameter, stepper_from_values
+    from fmus.plant.variables import check_parameter, stepper_from_values, study_fields
     from models.errors import ParameterError
     from models.plant.friction import BristleFriction, StickSlipFriction
     from models.plant.params import plant_params_from_dict
@@ -127,6 +127,7 @@ def test_one_switch_selects_the_formulation_and_the_plant_fmu_binds_it():
     assert not bristle.friction.between_sub_steps
     with pytest.raises(ValueError, match="friction_in_solver = 1 must be true or false"):
         check_parameter("friction_in_solver", 1)
+    assert "friction_in_solver" in {f.key for f in study_fields()}  # a study may vary it
     data = read_toml(PP.source, what="plant parameter file")
     data["friction"]["formulation"] = "lugre"
     with pytest.raises(ParameterError, match="lugre"):
