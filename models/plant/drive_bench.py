@@ -8,6 +8,20 @@ backward efficiency, self-locking, stick-slip) and for choosing a gearhead.
 >>> rows = b.run(0.5)     # t, rotor, link, gear, motor, friction torque
 >>> abs(b.rotor_angle()) < 1e-3
 True
+>>> round(b.friction.fr.breakaway_backdrive_torque(), 2)  # [N m] (stick-slip, the default)
+3.0
+
+The bristle formulation (plant.toml [friction] formulation) breaks away far lower; 0.3 N m
+on the link, on without a jerk:
+
+>>> import math
+>>> bristle = load_plant_params().replace("friction", formulation="bristle")
+>>> b = DriveBench(plant_params=bristle, servo=False)
+>>> rows = b.run(1.0, load=lambda t: 0.3 * (0.5 - 0.5 * math.cos(math.pi * min(2 * t, 1.0))))
+>>> abs(b.rotor_angle()) < 1e-3
+True
+>>> round(b.friction.fr.breakaway_backdrive_torque(), 2)
+0.39
 """
 
 from __future__ import annotations
@@ -20,7 +34,7 @@ from ..parameters import Params, load_params
 from .builder import PlantHandles, _ground_coordinate, add_gearhead
 from .friction import GearFriction
 from .params import PlantParams, load_plant_params
-from .stepper import implicit_settings
+from .stepper import RETRIES, implicit_settings
 
 _OUT = exu.OutputVariableType
 
@@ -37,11 +51,11 @@ class DriveBench:
         mbs = self.mbs = self.SC.AddSystem()
         nL = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0]))
         mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=nL, inertia=float(link_inertia)))
-        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nL, coordinate=0))
         h = self.h = PlantHandles(True, np.zeros(6), np.zeros(9), np.zeros(9),
                                   (0,) if servo else (), (0,))
-        add_gearhead(mbs, self.p, self.pp, h, _ground_coordinate(mbs), mL, 0.0,
+        add_gearhead(mbs, self.p, self.pp, h, _ground_coordinate(mbs), (nL, 0), 0.0,
                      0.0 if servo else None)
+        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nL, coordinate=0))
         self._load = mbs.AddLoad(ei.LoadCoordinate(markerNumber=mL, load=0.0))
         mbs.Assemble()
         h.i_rotor = np.array([mbs.GetNodeODE2Index(h.nRotors[0])])
@@ -75,14 +89,31 @@ class DriveBench:
             if load is not None:
                 self.set_load(load(t1))
             self.friction.update(self.dt)
-            it = self.solver.it
-            it.startTime, it.endTime = self.time, t1
-            if not self.solver.SolveSteps(self.mbs, self.ss):
+            if not self._solve(self.time, t1):
                 raise RuntimeError(f"drive bench: solver failed at t = {self.time:.4f} s")
             self.time = t1
             rows.append([t1, self.rotor_angle(), self.link_angle(), self.gear_torque(),
                          self.motor_torque(), self.friction_torque()])
         return np.array(rows)
+
+    def _solve(self, t0: float, t1: float) -> bool:
+        """One step, redone in halves up to RETRIES times if Newton fails (as the plant's
+        stepper does: models.plant.stepper.PlantStepper.step)."""
+        sd, it = self.mbs.systemData, self.solver.it
+        start = [np.array(v) for v in sd.GetSystemState()]
+        acc = np.array(sd.GetODE2Coordinates_tt())
+        for halvings in range(RETRIES + 1):
+            if halvings:
+                for conf in (exu.ConfigurationType.Current, exu.ConfigurationType.StartOfStep):
+                    sd.SetSystemState([list(v) for v in start], configuration=conf)
+                    sd.SetODE2Coordinates_tt(list(acc), configuration=conf)
+            it.maxStepSize = self.dt / 2 ** halvings
+            it.startTime, it.endTime = t0, t1
+            ok = self.solver.SolveSteps(self.mbs, self.ss)
+            if ok:
+                break
+        it.maxStepSize = self.dt
+        return ok
 
     def rotor_angle(self) -> float:
         return float(self.mbs.systemData.GetODE2Coordinates()[self.h.i_rotor[0]])
@@ -102,4 +133,4 @@ class DriveBench:
 
     def friction_torque(self) -> float:
         """Gear-train friction torque on the rotor [N m]."""
-        return -float(self.mbs.GetObjectOutput(self.h.oFriction[0], _OUT.Force))
+        return float(self.friction.torques()[0])
