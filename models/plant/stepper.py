@@ -8,8 +8,11 @@
 
 A communication step is one call of Exudyn's implicit solver (generalized-alpha, sparse LU)
 over n equal sub-steps of at most ``[solver] internal_step_ms``. The drives' saturation,
-backlash and the stops are symbolic forces of the model (models.plant.builder): no Python runs
-inside the solver. Two things happen around the call:
+backlash, the stops and the bristle gear friction are symbolic forces of the model
+(models.plant.builder, models.plant.friction): no Python runs inside the solver. With the
+stick-slip gear friction (plant.toml [friction] formulation, the default) the call is one
+per sub-step, its levels set from the state before each. Two things happen around the
+call:
 
 * new servo targets jump the servo torque at the communication point; the jump goes into the
   start-of-step accelerations, otherwise the one-step integrator spreads it over the first
@@ -35,7 +38,7 @@ from ..errors import ModelError
 from ..parameters import Params, load_params
 from . import readouts as ro
 from .builder import build_plant, motor_torque_limit, set_external_wrench
-from .friction import GearFriction
+from .friction import GearFriction, tie
 from .friction import configure as configure_friction
 from .params import PlantParams, field, load_plant_params
 from .sensor import SignalChain, calibration_matrix
@@ -53,9 +56,9 @@ RETRIES = 3
 def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     """Exudyn's settings for stepping a plant (or a part of it) by sub-steps ``dt`` [s]:
     generalized-alpha with the [solver] spectral radius, modified Newton, sparse LU, the
-    friction's switch iterations, no file. Fixed sub-steps: a communication step whose Newton
-    fails is redone by :meth:`PlantStepper.step` in halves (Exudyn's own adaptive steps would
-    not restore exactly: :meth:`PlantStepper.get_state`)."""
+    stick-slip friction's switch iterations, no file. Fixed sub-steps: a communication step
+    whose Newton fails is redone by :meth:`PlantStepper.step` in halves (Exudyn's own
+    adaptive steps would not restore exactly: :meth:`PlantStepper.get_state`)."""
     ss = exu.SimulationSettings()
     ti = ss.timeIntegration
     ti.endTime, ti.numberOfSteps = dt, 1
@@ -63,7 +66,8 @@ def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = pp.solver.newton_relative_tolerance
     ti.verboseMode, ti.adaptiveStep = 0, False
-    configure_friction(ss)
+    if not pp.friction.in_solver:
+        configure_friction(ss)
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.solution.file.write = False
     return ss
@@ -136,16 +140,20 @@ class PlantStepper:
         st.numberOfLoadSteps = 1
         st.adaptiveStep = True  # the backlash's kinks: smaller load steps where needed
         st.newton.maxIterations = 30
-        configure_friction(ss)
+        if not self.pp.friction.in_solver:
+            configure_friction(ss)
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         sd = self.mbs.systemData
         start = [np.array(v) for v in sd.GetSystemState()]
         solver = exu.MainSolverStatic()
+        tie(self.mbs, self.h.oTies, True)  # the gearheads stick at their start angles
         try:
             ok = solver.SolveSystem(self.mbs, ss)
         except Exception:  # Exudyn raises on a singular or diverging static problem
             ok = False
+        finally:
+            tie(self.mbs, self.h.oTies, False)
         state = [np.array(v) for v in sd.GetSystemState()]
         if not (ok and all(np.all(np.isfinite(v)) for v in state)):
             state = start
@@ -240,13 +248,13 @@ class PlantStepper:
             self._h = h
 
     def _solve(self, t0: float, t1: float) -> bool:
-        """Exudyn's steps from t0 to t1: one solver call, or with gear friction one per
-        sub-step, its friction levels set from the state before each (models.plant.friction:
+        """Exudyn's steps from t0 to t1: one solver call, or with stick-slip gear friction one
+        per sub-step, its friction levels set from the state before each (models.plant.friction:
         a Python callback inside Exudyn's solver would deadlock in hosts that embed Python,
         such as fmi-sim and ecos)."""
         self._jump_restart()
         it = self.solver.it
-        if self.friction.active:
+        if self.friction.between_sub_steps:
             n = max(1, round((t1 - t0) / self._h))
             for k in range(n):
                 self.friction.update(self._h)
@@ -364,7 +372,8 @@ class PlantStepper:
         self.signal.rng.bit_generator.state = s["rng"]
         self._sample = s["sample"].copy()
         self._last_good = s["last_good"].copy()
-        # the friction levels from the true state, not from the shifted start values
+        # stick-slip: the friction levels from the true state, not from the shifted start
+        # values
         true = s["system"]
         self.friction.prime(true[0], true[1], true[4], h)
 

@@ -1,0 +1,174 @@
+"""Speed of the friction plant in both gear-friction formulations (plant.toml [friction]
+formulation), the bristle one's solver settings, and another version's plant beside it (not
+a test).
+
+    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings]
+
+Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
+per wall s; in-process also per CPU s, which a loaded machine disturbs less):
+
+* fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), and the FMU
+  overhead over in-process, for each formulation, and the bristle one's speed-up over the
+  stick-slip one (the default);
+* with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
+  f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
+  that version's plant, in a child process, measured in this run, and the speed-up;
+* with ``--settings``: the bristle formulation's fig13b, fig13c and fig12 at k = 10 N/mm
+  in-process for each candidate solver setting
+  (internal step, Newton tolerance), with the deviations from the 0.25 ms reference (the
+  criteria of tests/test_plant_accuracy.py): the setting chosen in plant.toml [solver] is
+  the fastest that holds them with a margin. Exudyn's fast module: run the script with
+  EXUDYN_MODULE=fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve()
+
+
+def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
+    try:
+        from cosim.engine.inprocess import run_inprocess
+        from cosim.engine.scenario import load_scenario
+    except ImportError:  # a --baseline checkout from before cosim/engine/ (f942d65)
+        from cosim.inprocess import run_inprocess
+        from cosim.scenario import load_scenario
+
+    sc = next(iter(load_scenario(name).variants()))
+    walls, cpus, res = [], [], None
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = run_inprocess(sc, **kw)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    _rtf_inprocess.cpu = sc.end_time_s / statistics.median(cpus)  # the last call's, by CPU
+    return sc.end_time_s / statistics.median(walls), res
+
+
+def _rtf_fmus(name: str, repeat: int, plant: dict | None = None) -> float:
+    from cosim.engine.master import Master
+    from cosim.engine.run import RECORD, ensure_fmus, system
+    from cosim.engine.scenario import load_scenario
+
+    sc = load_scenario(name)
+    fmus = ensure_fmus()
+    walls = []
+    for _ in range(repeat):
+        comps, cons, inputs = system(sc, fmus, parameters={"plant": plant or {}})
+        m = Master(comps, cons, coupling=sc.coupling)
+        t0 = time.perf_counter()
+        m.run(sc.end_time_s, inputs, RECORD, progress=False)
+        walls.append(time.perf_counter() - t0)
+    return sc.end_time_s / statistics.median(walls)
+
+
+def _grid(res) -> np.ndarray:
+    from cosim.engine.inprocess import on_the_grid
+
+    return on_the_grid(res)
+
+
+def _standing(run: np.ndarray) -> float:
+    late = run[:, 0] >= 3.0 - 1e-9
+    return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
+
+
+def settings_table(repeat: int) -> None:
+    from models.plant.params import load_plant_params
+
+    ref = np.load(HERE.parents[1] / "tests" / "data" / "plant_reference.npz")
+    pp = load_plant_params().replace("friction", formulation="bristle")
+    scale = _standing(ref["fig13b_bristle_0.25ms"])
+    print("solver settings (in-process, against the 0.25 ms reference: the standing force F, "
+          "the rms internal-force difference in % of fig13b's standing force, the largest "
+          "pose difference; criteria 2 %, 2 %, 0.05 mm, 0.05 deg):")
+    for step_ms, tol in ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (4.0, 1e-5), (4.0, 1e-3),
+                         (10.0, 1e-3)):
+        p = pp.replace("solver", internal_step=step_ms * 1e-3, newton_relative_tolerance=tol)
+        cells = []
+        for name in ("fig13b", "fig13c", "fig12_k10"):
+            try:
+                rtf, res = _rtf_inprocess(name, repeat, plant_params=p)
+            except Exception as exc:  # a setting may not run at all: say so
+                cells.append(f"{name} failed ({type(exc).__name__})")
+                continue
+            run, fine = _grid(res), ref[f"{name}_bristle_0.25ms"]
+            n = min(len(run), len(fine))
+            dev = 100 * (_standing(run) / _standing(fine) - 1)
+            df = np.linalg.norm(run[:n, 1:4] - fine[:n, 1:4], axis=1)
+            rms = 100 * float(np.sqrt(np.mean(df ** 2))) / scale
+            dpos = 1e3 * np.abs(run[:n, 4:7] - fine[:n, 4:7]).max()
+            dang = math.degrees(np.abs(run[:n, 7:10] - fine[:n, 7:10]).max())
+            cells.append(f"{name} {rtf:4.1f}x F {dev:+5.2f} % rms {rms:4.2f} % pose "
+                         f"{dpos:.3f} mm {dang:.3f} deg")
+        print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells), flush=True)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--baseline", type=Path, help="a checkout of the version to compare")
+    ap.add_argument("--settings", action="store_true")
+    ap.add_argument("--inprocess-only", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    import exudyn
+
+    if args.inprocess_only:  # the child of --baseline: one number, as JSON
+        import models
+
+        rtf, _ = _rtf_inprocess("fig13c", args.repeat)
+        print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__}))
+        return 0
+    load = os.getloadavg()
+    print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
+          f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    from models.plant.params import FORMULATIONS, load_plant_params
+
+    speeds = {}
+    for form in FORMULATIONS:
+        pp = load_plant_params().replace("friction", formulation=form)
+        rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_params=pp)
+        cpu_in = _rtf_inprocess.cpu
+        rtf_fmu = _rtf_fmus("fig13c", args.repeat, {"friction_in_solver": form == "bristle"})
+        speeds[form] = rtf_in, cpu_in, rtf_fmu
+        print(f"{form:10s} fig13c in-process:       {rtf_in:5.1f}x real time "
+              f"({cpu_in:.1f}x by CPU time)")
+        print(f"{form:10s} fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
+              f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)", flush=True)
+    (a, ca, fa), (b, cb, fb) = speeds["stick-slip"], speeds["bristle"]
+    print(f"bristle over stick-slip: {b / a:.2f}x in-process ({cb / ca:.2f}x by CPU time: "
+          f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs")
+    rtf_in, cpu_in = speeds[load_plant_params().friction.formulation][:2]
+    if args.baseline is not None:
+        env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
+        out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat",
+                              str(args.repeat)], env=env, cwd=args.baseline,
+                             capture_output=True, text=True, check=True)
+        child = json.loads(out.stdout.strip().splitlines()[-1])
+        base = child["rtf"]
+        print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]}: "
+              f"{base:5.1f}x real time ({child['cpu']:.1f}x by CPU time); this plant "
+              f"(its default formulation) "
+              f"{rtf_in / base:.2f}x faster ({cpu_in / child['cpu']:.2f}x by CPU time: the "
+              f"figure to trust on a shared machine)")
+    if args.settings:
+        settings_table(args.repeat)
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
