@@ -22,12 +22,10 @@ import time
 import zipfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from fmus.plant.build import ensure_plant_fmu  # noqa: E402
-from fmus.plant.standalone.build import ensure_standalone_plant_fmu  # noqa: E402
-from fmus.slave import FMUSlave  # noqa: E402
-from models.signals import INTERNAL, JOINTS, POSE  # noqa: E402
+from fmus.plant.build import ensure_plant_fmu
+from fmus.plant.standalone.build import ensure_standalone_plant_fmu
+from fmus.slave import FMUSlave
+from models.signals import INTERNAL, JOINTS, POSE
 
 OUTPUTS = [*JOINTS, *INTERNAL, *POSE]
 TARGETS = [f"{j}_target" for j in JOINTS]

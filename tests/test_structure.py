@@ -144,12 +144,13 @@ def test_no_unused_module():
     (``__main__``), a slave script the plant FMU loads by path or an empty ``__init__.py`` (a
     folder of data files that ships as package data)."""
     from fmus.plant.build import FLAVOURS
+    from fmus.plant.standalone.build import SERVER
 
     sources = [f for pkg in PACKAGES for f in (ROOT / pkg).rglob("*.py")]
     modules = set(_graph())
     users = [*sources, *(ROOT / "tests").glob("*.py"), *(ROOT / "bench").glob("*.py")]
     imported = set().union(*(_imports(f, modules) for f in users))
-    scripts = {_module_name(f.script) for f in FLAVOURS.values()}
+    scripts = {_module_name(f.script) for f in FLAVOURS.values()} | {_module_name(SERVER)}
     scripts |= {_module_name(f) for f in sources if f.name == "__init__.py"
                 and not f.read_text().strip()}
     unused = sorted(m for m in modules - scripts if "." in m and not m.endswith("__main__")

@@ -28,6 +28,8 @@ from ...buildtools import (
 from ...cmodel import GLUE_DIR
 
 HERE = Path(__file__).parent
+#: the plant process's script (run by the FMU's own Python, never imported)
+SERVER = HERE / "server.py"
 NAMES = {2: "Plant_standalone.fmu", 3: "Plant_standalone_fmi3.fmu"}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 C_SOURCES = {2: ("fmi2_plant.c", "plant_process.c"), 3: ("fmi3_plant.c", "plant_process.c")}
@@ -84,7 +86,7 @@ def build(out_dir, fmi_version: int = 2, runtime_cache: Path | None = None) -> P
         shutil.copy(lib, tree / "binaries" / platform / "Plant.so")
         res = tree / "resources"
         (res / "requirements.txt").unlink(missing_ok=True)
-        shutil.copy(HERE / "server.py", res / "plant_server.py")
+        shutil.copy(SERVER, res / "plant_server.py")
         compile_tree(res)
         entries = sorted(p for p in tree.rglob("*") if p.is_file())
         path = out_dir / NAMES[fmi_version]
