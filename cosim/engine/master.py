@@ -272,47 +272,43 @@ class Master:
         #: them ("setup") and in the whole run ("total")
         self.timing = {c.name: 0.0 for c in self.components}
         t_start = perf_counter()
-        slaves: dict[str, FMUSlave] = {}
-        with _sigint_between_steps() as interrupted:
-            return self._run(t_end, inputs, record, progress, h, ratios, n, t_start,
-                             slaves, interrupted)
-
-    def _run(self, t_end, inputs, record, progress, h, ratios, n, t_start, slaves,
-             interrupted) -> np.ndarray:
         data = np.zeros((n + 1, len(record)))
+        slaves: dict[str, FMUSlave] = {}
         rows = 0  # rows of data really recorded: a failure keeps exactly these
-        try:
-            for c in self.components:
-                slaves[c.name] = _open(c, 0.0, t_end)
-                if interrupted:
-                    raise RunInterrupted("interrupted while the FMUs were instantiated", 0.0)
-            plan = self._plan(slaves, record)
-            self.timing["setup"] = perf_counter() - t_start  # instantiation, initialization
-            values = np.array([self._initial_value(src, slaves, inputs) for src in plan.sources])
-            self._record(plan, slaves, data[0], 0.0)
-            rows = 1
-            bar = _progress(n, progress, t_end)
-            for k in range(n):
-                self._grid_step(k * h, k, ratios, slaves, values, inputs, plan)
-                self._record(plan, slaves, data[k + 1], (k + 1) * h)
-                rows = k + 2
-                if bar is not None:
-                    bar.update(1)
-                if interrupted:
+        with _sigint_between_steps() as interrupted:
+            try:
+                for c in self.components:
+                    slaves[c.name] = _open(c, 0.0, t_end)
+                    if interrupted:
+                        raise RunInterrupted("interrupted while the FMUs were instantiated", 0.0)
+                plan = self._plan(slaves, record)
+                self.timing["setup"] = perf_counter() - t_start  # instantiation, initialization
+                values = np.array([self._initial_value(src, slaves, inputs)
+                                   for src in plan.sources])
+                self._record(plan, slaves, data[0], 0.0)
+                rows = 1
+                bar = _progress(n, progress, t_end)
+                for k in range(n):
+                    self._grid_step(k * h, k, ratios, slaves, values, inputs, plan)
+                    self._record(plan, slaves, data[k + 1], (k + 1) * h)
+                    rows = k + 2
                     if bar is not None:
-                        bar.close()
-                    raise RunInterrupted(f"interrupted at t = {(k + 1) * h:.6g} s",
-                                         (k + 1) * h)
-            if bar is not None:
-                bar.close()
-            self.timing["total"] = perf_counter() - t_start
-        except CosimError as exc:
-            exc.partial = _structured(data[:rows], h, record)
-            raise
-        finally:
-            for s in slaves.values():
-                _close(s)
-        return _structured(data, h, record)
+                        bar.update(1)
+                    if interrupted:
+                        if bar is not None:
+                            bar.close()
+                        raise RunInterrupted(f"interrupted at t = {(k + 1) * h:.6g} s",
+                                             (k + 1) * h)
+                if bar is not None:
+                    bar.close()
+                self.timing["total"] = perf_counter() - t_start
+            except CosimError as exc:
+                exc.partial = _structured(data[:rows], h, record)
+                raise
+            finally:
+                for s in slaves.values():
+                    _close(s)
+            return _structured(data, h, record)
 
     def _plan(self, slaves, record) -> _Plan:
         """Resolve every coupled and recorded variable once into batched value references."""
