@@ -52,7 +52,7 @@ def test_damaged_point_files_are_recomputed_with_a_warning_naming_them(tmp_path)
         assert run_study(st, tmp_path, n_workers=1, progress=False).computed == 0
         assert all(read_record(tmp_path / "points" / f"{k}.json") for k in keys)
     assert (tmp_path / "results.csv").read_text() == table
-    assert not list((tmp_path / "points").glob(".*.tmp"))
+    assert not list((tmp_path / "points").glob(".*"))
 
 
 def test_a_record_that_is_not_a_record_is_refused(tmp_path):
@@ -87,7 +87,7 @@ def test_two_writers_one_point_and_a_reader_neither_fail_nor_see_half_a_file(tmp
     assert failed == [0, 0]
     assert damaged == 0 and sound > 0
     assert read_record(tmp_path / ("k" * 16 + ".json"))["params"]["i"] == 499
-    assert not list(tmp_path.glob(".*.tmp"))
+    assert not list(tmp_path.glob(".*"))
 
 
 def test_ctrl_c_stops_cleanly_with_exit_130_and_a_rerun_resumes(tmp_path):
@@ -117,7 +117,7 @@ def test_ctrl_c_stops_cleanly_with_exit_130_and_a_rerun_resumes(tmp_path):
     assert err.strip().startswith("interrupted: ") and len(err.strip().splitlines()) == 1, err
     assert "run the study again to resume" in err
     kept = len(list(pts.glob("*.json")))
-    assert 2 <= kept < 16 and not list(pts.glob(".*.tmp"))
+    assert 2 <= kept < 16 and not list(pts.glob(".*"))
     sys.path.insert(0, str(HERE))
     from cosim.study.study import load_study
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import socket
 import uuid
 from pathlib import Path
 
@@ -27,7 +28,8 @@ class WriteError(OSError):
 
 
 def _tag() -> str:
-    return f"{os.getpid()}-{uuid.uuid4().hex[:12]}"
+    """Unique to this writer, also among the hosts of a cluster writing into one folder."""
+    return f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:12]}"
 
 
 def os_error_line(exc: OSError) -> str:

@@ -17,14 +17,13 @@ file is noticed.
 from __future__ import annotations
 
 import json
-import os
-import socket
-import uuid
 import warnings
 import zipfile
 from pathlib import Path
 
 import numpy as np
+
+from ..engine.atomic import write_file
 
 #: a record's fields and their types
 FIELDS = {"key": str, "params": dict, "status": str, "error": str, "metrics": dict}
@@ -36,25 +35,17 @@ class StoreWarning(UserWarning):
 
 
 def write_atomic(path: Path, data: bytes | None = None, write=None) -> Path:
-    """Write ``data`` (or call ``write(fh)``) to ``path`` through a temporary file unique to
-    this writer, renamed over ``path``."""
-    path = Path(path)
-    tag = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:12]}"
-    tmp = path.with_name(f".{path.name}.{tag}.tmp")
-    try:
+    """Write ``data`` (or call ``write(fh)`` on the open file) to ``path`` whole
+    (:func:`cosim.engine.atomic.write_file`: a temporary file unique to this writer, renamed
+    over ``path``; a failure raises WriteError naming ``path``)."""
+    def fill(tmp: Path) -> None:
         with open(tmp, "wb") as fh:
             if write is None:
                 fh.write(data)
             else:
                 write(fh)
-        os.replace(tmp, path)
-    except OSError as exc:  # named by the file it was for, not its temporary name
-        tmp.unlink(missing_ok=True)
-        raise OSError(exc.errno, exc.strerror, str(path)) from exc
-    except BaseException:  # a failed or interrupted write leaves no temporary file
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+
+    return write_file(path, fill)
 
 
 def write_json(path: Path, obj) -> Path:
