@@ -25,6 +25,7 @@ typedef struct {
     /* tunable parameters */
     double k_i_n_per_mm[N_LEGS];  /* [N/mm] at the edge; model.c converts with N_PER_MM */
     int feedback, redundant, integral;
+    int law;                    /* LAW_PROPORTIONAL or LAW_ACCUMULATING (variables.h) */
     double integral_time;       /* [s] */
     double max_correction;      /* [m] */
     /* inputs */
@@ -36,6 +37,8 @@ typedef struct {
     int status;                 /* ControllerStatus */
     /* state of the integral term [m] */
     double z[N_LEGS];
+    /* state of the accumulating law: the bounded sum s_n of the corrections [m] */
+    double s[N_LEGS];
 } ModelData;
 
 #endif

@@ -3,15 +3,20 @@
  * One sample, from the pose target P_ot and the measured internal forces f_i:
  *   1. p_t = A_i(P_ot) = c + R a_i, R = Rz(zeta) Ry(eta) Rx(xi)       input-point targets
  *   2. u = K_i^-1 f_i                                                  eq (23)
- *      integral term (our extension, off by default):
+ *      law = LAW_PROPORTIONAL (eq 23 read as recomputed every sample): dP_i = u;
+ *      law = LAW_ACCUMULATING (df_i read as the increment): s_n = s_{n-1} + u, dP_i = s_n,
+ *          s = 0 while the feedback is off (reset when it goes off);
+ *      integral term (our extension of the proportional law, off by default):
  *          z_n = z_{n-1} + T_s u / T_I,   dP_i = u + z_n
  *      bound: if max|dP_i| > max_correction, dP_i is scaled down uniformly to it and the
  *      integrator is not advanced in that sample (conditional integration: anti-windup);
+ *      the accumulating law stores the bounded sum (clamping: anti-windup);
  *      dp_i = G_i dP_i with G_i of the target triangle (G_i^T = rows 7-9 of G^T)  eq (22)
  *      p*_t = p_t - dp_i                                                eq (25)
  *   3. q_t = IK(p*_t): swing angle phi_i of each linkage plane, then the five-bar motors.
- * The Python reference is models.control.joint_targets; tests/test_controller_law.py
- * holds the two together to 1e-9 rad.
+ * The Python reference is models.control (joint_targets, internal_correction);
+ * tests/test_controller_law.py and tests/test_controller_laws.py hold the two together to
+ * 1e-9 rad.
  * Bad input (non-finite, unreachable, joint limit, singular) holds the last valid targets
  * and reports a warning naming the input; the outputs never become NaN. */
 #include <math.h>
@@ -55,6 +60,7 @@ void model_defaults(ModelData *m) {
     m->feedback = START_feedback;
     m->redundant = START_redundant;
     m->integral = START_integral;
+    m->law = START_law;
     m->integral_time = START_integral_time;
     m->max_correction = START_max_correction;
     m->pose[0] = START_x_target;
@@ -212,6 +218,7 @@ static int correct_points(double p[N_LEGS][3], const double dpi[N_LEGS], char *w
 
 MStatus model_sample(ModelData *m, double t, const Logger *log) {
     double u[N_LEGS], zc[N_LEGS] = {0.0}, d[N_LEGS] = {0.0}, p[N_LEGS][3], q[N_JOINTS];
+    const int accumulating = m->feedback && m->law == LAW_ACCUMULATING;
     char why[MSG_LEN];
     int i, code, bounded = 0;
     Frames fr;
@@ -230,7 +237,7 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
         for (i = 0; i < N_LEGS; i++) {
             u[i] = m->f[i] / (m->k_i_n_per_mm[i] * N_PER_MM);
             if (m->integral) zc[i] = m->z[i] + m->sample_period * u[i] / m->integral_time;
-            d[i] = u[i] + zc[i];
+            d[i] = accumulating ? m->s[i] + u[i] : u[i] + zc[i];
             peak = fmax(peak, fabs(d[i]));
         }
         if (peak > m->max_correction) {
@@ -254,6 +261,8 @@ MStatus model_sample(ModelData *m, double t, const Logger *log) {
     memcpy(m->q, q, sizeof q);
     memcpy(m->dpi, d, sizeof d);
     if (!bounded) memcpy(m->z, zc, sizeof zc);  /* zc = 0 unless feedback and integral */
+    if (accumulating) memcpy(m->s, d, sizeof d);  /* the bounded sum */
+    else memset(m->s, 0, sizeof m->s);
     m->status = bounded ? ST_BOUNDED : ST_OK;
     return M_OK;
 }
@@ -291,6 +300,7 @@ MStatus model_initialize(ModelData *m, double t, const Logger *log) {
     }
     memset(m->dpi, 0, sizeof m->dpi);
     memset(m->z, 0, sizeof m->z);
+    memset(m->s, 0, sizeof m->s);
     m->status = ST_OK;
     return model_sample(m, t, log);
 }
@@ -332,6 +342,7 @@ MStatus model_get_real(const ModelData *m, unsigned vr, double *value, const Log
 MStatus model_get_integer(const ModelData *m, unsigned vr, int *value, const Logger *log) {
     switch (vr) {
     case vr_status: *value = m->status; return M_OK;
+    case vr_law: *value = m->law; return M_OK;
     default: return model_unexpected(vr, "Integer", log);
     }
 }
@@ -407,8 +418,19 @@ MStatus model_set_real(ModelData *m, unsigned vr, double value, int initialized,
 
 MStatus model_set_integer(ModelData *m, unsigned vr, int value, int initialized,
                           const Logger *log) {
-    (void)m; (void)value; (void)initialized;
+    (void)initialized;
     switch (vr) {
+    case vr_law:
+        if (value != LAW_PROPORTIONAL && value != LAW_ACCUMULATING)
+            return model_refuse(vr, value, "it must be " LAW_TEXT, m->law, log);
+        if (value == LAW_ACCUMULATING && m->integral) {
+            model_log(log, M_ERROR, "law = %d (accumulating) is not allowed with integral = "
+                      "true: the integral term extends the proportional law only; set "
+                      "integral = false first; keeping law = %d", value, m->law);
+            return M_ERROR;
+        }
+        if (value != m->law) memset(m->s, 0, sizeof m->s);  /* a new law starts from zero */
+        m->law = value; return M_OK;
     case vr_status: return model_not_settable(vr, log);
     default: return model_unexpected(vr, "Integer", log);
     }
@@ -418,10 +440,22 @@ MStatus model_set_boolean(ModelData *m, unsigned vr, int value, int initialized,
                           const Logger *log) {
     (void)initialized;
     switch (vr) {
-    case vr_feedback: m->feedback = value != 0; if (!m->feedback) memset(m->z, 0, sizeof m->z);
+    case vr_feedback:
+        m->feedback = value != 0;
+        if (!m->feedback) {
+            memset(m->z, 0, sizeof m->z);
+            memset(m->s, 0, sizeof m->s);
+        }
         return M_OK;
     case vr_redundant: m->redundant = value != 0; return M_OK;
-    case vr_integral: m->integral = value != 0; if (!m->integral) memset(m->z, 0, sizeof m->z);
+    case vr_integral:
+        if (value && m->law != LAW_PROPORTIONAL) {
+            model_log(log, M_ERROR, "integral = true is not allowed with law = %d: the "
+                      "integral term extends the proportional law (law = %d) only; keeping "
+                      "integral = false", m->law, LAW_PROPORTIONAL);
+            return M_ERROR;
+        }
+        m->integral = value != 0; if (!m->integral) memset(m->z, 0, sizeof m->z);
         return M_OK;
     case vr_swings_driven: return model_not_settable(vr, log);
     default: return model_unexpected(vr, "Boolean", log);

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from fmus import cmodel
 from fmus.cmodel import CModel, Variable, c_literal, const
-from models.parameters import Params, field, file_value
+from models.parameters import LAWS, Params, field, file_value
 from models.schema import N_PER_MM
 from models.signals import INTERNAL, JOINTS, POSE, targets
 
@@ -39,6 +39,10 @@ STATUS_CODES = {
     "HELD_SINGULAR": (5, "an input point on its swing axis (swing undefined): targets held"),
 }
 
+#: the ``law`` parameter's codes: the readings of eq (23) (models.control, prototype.toml
+#: [controller] law) in the order of models.parameters.LAWS
+LAW_CODES = {name: code for code, name in enumerate(LAWS)}
+LAW_TEXT = " or ".join(f"{c} ({n})" for n, c in LAW_CODES.items())
 
 _GEOMETRY = (
     ("base_inradius", "base centroid to edge midpoint (swing axis)"),
@@ -108,6 +112,12 @@ def _table() -> list[Variable]:
     for name in _LIMITS:
         add(name, "Real", "parameter", "fixed", f"joint limit {name.replace('_', ' ')}", "rad",
             lambda p, n=name: getattr(p.joint_limits, n))
+    # last, so that the value references of the variables before it stay those of the
+    # packages and runs made when the law was not yet a choice
+    add("law", "Integer", "parameter", "tunable",
+        f"reading of eq (23): {LAW_TEXT}: dP_i = K^-1 f_n afresh every sample, or the sum "
+        f"s_n = s_(n-1) + K^-1 f_n (bounded, reset while the feedback is off); the integral "
+        f"term needs 0", None, lambda p: LAW_CODES[p.controller.law])
     return v
 
 
@@ -139,6 +149,8 @@ def header_lines() -> list[str]:
         f"#define K_I_LO_N_PER_MM {c_literal(K_I.lo)} /* exclusive */",
         f"#define K_I_HI_N_PER_MM {c_literal(K_I.hi)}",
         f'#define K_I_RANGE "{K_I.range_text()}"',
+        *(f"#define LAW_{name.upper()} {code}" for name, code in LAW_CODES.items()),
+        f'#define LAW_TEXT "{LAW_TEXT}"',
         f"#define N_PER_MM {c_literal(N_PER_MM)} /* N/mm -> N/m (models.schema.N_PER_MM) */", ""]
 
 
@@ -160,6 +172,6 @@ def variables_header(p: Params, token: str) -> str:
     return cmodel.variables_header(MODEL, p, token)
 
 
-__all__ = ["BY_NAME", "FORCE_INPUTS", "JOINT_OUTPUTS", "POSE_INPUTS", "STATUS_CODES",
-           "MODEL", "VARIABLES", "Variable", "c_literal", "start_values", "status_enum",
-           "variables_header"]
+__all__ = ["BY_NAME", "FORCE_INPUTS", "JOINT_OUTPUTS", "LAW_CODES", "POSE_INPUTS",
+           "STATUS_CODES", "MODEL", "VARIABLES", "Variable", "c_literal", "start_values",
+           "status_enum", "variables_header"]

@@ -95,6 +95,11 @@ class Sensor:
     slit_damping: float  # [N s/m]
 
 
+#: the two readings of the paper's eq (23) dP_i = K_i^-1 df_i (models.control): the correction
+#: recomputed every sample from the newest reading, or the corrections summed every sample
+LAWS = ("proportional", "accumulating")
+
+
 @dataclass(frozen=True)
 class Controller:
     """The internal-force correction law."""
@@ -103,6 +108,7 @@ class Controller:
     sample_period: float  # [s]
     max_correction: float  # [m], bound on max |dP_i| per sample
     integral_time: float  # [s], T_I of our integral extension (off unless asked for)
+    law: str  # one of LAWS
 
 
 @dataclass(frozen=True)
@@ -186,6 +192,7 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("sample_period_ms", "sample_period", _MS, 0.0, 1000.0, lo_open=True),
         _n("max_correction_mm", "max_correction", _MM, 0.0, 100.0, lo_open=True),
         _n("integral_time_s", "integral_time", 1.0, 0.0, 1e3, lo_open=True),
+        schema.choice("law", LAWS),
     ]),
     "payload": (Payload, [
         _n("payload_mass_kg", "mass", 1.0, 0.0, 100.0),

@@ -2,15 +2,17 @@
 the control law (models.control), stepped with the master's Gauss-Seidel timing.
 
 It is the cross-check of the FMU path (the C controller and the pythonfmu plant): both must
-give the same series. Only what the scenarios use is mirrored: proportional law with the
-controller FMU's default correction bound, feedback switching, external-load steps.
+give the same series. Only what the scenarios use is mirrored: the proportional and the
+accumulating law (its sum reset while the feedback is off, as in the C) with the controller
+FMU's default correction bound, feedback switching, external-load steps; not the integral
+extension.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from models.control import joint_targets
+from models.control import internal_correction, joint_targets, targets_from_correction
 from models.parameters import Params, load_params
 from models.plant.params import PlantParams, load_plant_params
 from models.plant.stepper import PlantStepper
@@ -28,7 +30,9 @@ def run_inprocess(sc: Scenario, internal_step: float | None = None,
     ``internal_step`` [s] overrides the plant's, ``plant_params`` the whole of plant.toml,
     ``params`` the whole of prototype.toml (plant and control law alike)."""
     if sc.coupling != "gauss-seidel" or sc.integral:
-        raise ValueError("the in-process reference mirrors Gauss-Seidel, proportional runs only")
+        raise ValueError(f"the in-process reference mirrors Gauss-Seidel runs without the "
+                         f"integral term only; scenario {sc.name!r} has coupling = "
+                         f"{sc.coupling!r}, integral = {sc.integral}")
     p = load_params() if params is None else params
     pp = load_plant_params() if plant_params is None else plant_params
     if sc.plate is not None:
@@ -49,12 +53,14 @@ def run_inprocess(sc: Scenario, internal_step: float | None = None,
                       check_limits=False)
     st.set_targets(q)
     _row(out, 0, 0.0, st)
+    state = np.zeros(3)  # the accumulating law's sum
     for k in range(n):
         t = k * h
         if k % ratio == 0:
             on = sc.feedback and t >= sc.feedback_on_s - 1e-9
-            q = joint_targets(p, traj(t), st.internal_forces(), k_i, feedback=on,
-                              max_correction=p.controller.max_correction, check_limits=False)
+            dpi, state = internal_correction(sc.law, state, st.internal_forces(), k_i,
+                                             p.controller.max_correction, feedback=on)
+            q = targets_from_correction(p, traj(t), dpi, check_limits=False)
         st.set_targets(q)
         st.set_external_wrench(np.array(sc.wrench) if any(sc.wrench) and
                                t >= sc.wrench_on_s - 1e-9 else np.zeros(6))

@@ -67,6 +67,7 @@ def system(sc: Scenario, fmus: dict[str, Path], fmi_version: int = 2, p=None,
     checked against (tests/test_trajectory.py). In Gauss-Seidel the two are equal to the last
     bit. In Jacobi they differ by one grid step: the source is read like any component (at
     t_k its value of t_k), the pseudo-component like fmpy's system inputs (that of t_k - h)."""
+    from controller.variables import LAW_CODES
     from fmus.trajectory.variables import parameters as traj_parameters
 
     if external not in ("fmu", "functions"):
@@ -77,6 +78,7 @@ def system(sc: Scenario, fmus: dict[str, Path], fmi_version: int = 2, p=None,
     start = sc.start
     ctrl_par = {"k_i1_n_per_mm": k_i, "k_i2_n_per_mm": k_i, "k_i3_n_per_mm": k_i,
                 "feedback": sc.feedback and not switch, "redundant": sc.redundant,
+                "law": LAW_CODES[sc.law],
                 "integral": sc.integral, "integral_time": sc.integral_time_s,
                 # the initial inputs are the trajectory's start, also for importers that do
                 # not pass the source's initial outputs on before initialization

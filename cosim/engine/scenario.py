@@ -10,8 +10,9 @@ A scenario file (``cosim/scenarios/<name>.toml``)::
     feedback = true
     k_i_n_per_mm = 15.0             # a list makes a family of runs (fig12); default and
                                     # range: prototype.toml [controller]
-    integral = false
-    integral_time_s = 0.2
+    law = "proportional"           # or "accumulating" (models.control); default: prototype.toml
+    integral = false               # our extension of the proportional law (not with
+    integral_time_s = 0.2          # law = "accumulating")
     feedback_on_s = 0.0             # feedback switched on at this time (the fig12 disturbance)
     [plant]
     payload_mass_kg = 1.0
@@ -46,7 +47,7 @@ from models import schema
 from models.errors import JointLimitError, UnreachablePoseError
 from models.geometry import nominal_pose, singular_pose
 from models.kinematics import inverse_kinematics
-from models.parameters import Params, field, file_value, load_params
+from models.parameters import LAWS, Params, field, file_value, load_params
 
 SCENARIOS = Path(__file__).parents[1] / "scenarios"
 #: the plant's plate models (models.plant.params.PLATES; not imported: no Exudyn here)
@@ -79,6 +80,9 @@ class Scenario:
     wrench: tuple[float, ...] = (0.0,) * 6
     wrench_on_s: float = 0.0
     plate: str | None = None  # "springs" | "fe"; None: plant.toml's
+    # the reading of eq (23) (models.control); a file's default is prototype.toml's. Runs and
+    # packages made before the law was a choice carry none: they were proportional.
+    law: str = "proportional"
     source: str = "<dict>"
     family: tuple[float, ...] = ()  # k values when the file lists several
 
@@ -137,6 +141,7 @@ def scenario_schema(p: Params) -> dict[str, list[schema.Field]]:
     return {
         "mechanism": [b("redundant", default=True)],
         "controller": [b("feedback", default=True), _gain_field(p),
+                       schema.choice("law", LAWS, default=p.controller.law),
                        b("integral", default=False),
                        n("integral_time_s", lo=0.0, hi=1e3, lo_open=True,
                          default=p.controller.integral_time),
@@ -185,7 +190,15 @@ def scenario_with(sc: Scenario, changes: dict, p: Params | None = None) -> Scena
 
 
 def _check_whole(where: str, values: dict, motion: dict, p: Params) -> None:
-    """What no single key shows: steps that fit, times in order, a reachable trajectory."""
+    """What no single key shows: the law with its extension, steps that fit, times in order,
+    a reachable trajectory."""
+    if values["law"] not in LAWS:  # a package's scenario: not checked key by key
+        raise ScenarioError(f"{where}: [controller] law = {values['law']!r} must be one of "
+                            f"{list(LAWS)}")
+    if values["integral"] and values["law"] != "proportional":
+        raise ScenarioError(f"{where}: [controller] law = {values['law']!r} with integral = "
+                            f"true: the integral term extends the proportional law only; "
+                            f"write law = 'proportional' or integral = false")
     sample_ms = p.controller.sample_period / schema.MS
     ratio = sample_ms / values["plant_step_ms"]
     if abs(ratio - round(ratio)) > 1e-9:
