@@ -10,14 +10,20 @@ A linear model of what the paper's Fig 12 shows, in internal coordinates (3 chan
 * the servos: each channel's realised displacement follows its command u through the same
   linear servo dynamics (a first-order lag tau or a second-order (omega, zeta) response),
   held over each sample period T (zero-order hold);
-* the controller, every T: ``u_n = K^-1 f_n + z_n`` (eq 23, recomputed from the newest
-  reading and applied to the fresh nominal targets: proportional), with our integral
-  extension ``z_{n+1} = z_n + g_i K^-1 f_n`` (g_i = T / T_i; off when g_i = 0), and
-  ``delay`` samples between reading and acting (0: Gauss-Seidel, 1: Jacobi).
+* the controller, every T, one of the two readings of eq (23) (models.control, ``law``):
+  proportional ``u_n = K^-1 f_n + z_n`` (recomputed from the newest reading and applied to
+  the fresh nominal targets), with our integral extension ``z_{n+1} = z_n + g_i K^-1 f_n``
+  (g_i = T / T_i; off when g_i = 0); or accumulating ``u_n = s_n = s_{n-1} + K^-1 f_n`` (the
+  integrator's structure with g_i = 1 and no separate proportional part: u_n = z_n + K^-1 f_n,
+  z_{n+1} = s_n); ``delay`` samples between reading and acting (0: Gauss-Seidel, 1: Jacobi).
 
 The closed loop is a linear map of the state; its spectral radius decides stability and its
 step response, classified by :func:`classify`, whether it oscillates. With the proportional
-law the standing force only shrinks to ``(I + K_e K^-1)^-1 f_0``; the integral term removes it.
+law the standing force only shrinks to ``(I + K_e K^-1)^-1 f_0``; the integral term and the
+accumulating law remove it (:func:`residual`, :meth:`Loop.residual`).
+
+The same two laws close the loop around an *identified* plant, its sampled step response per
+mode (cosim.analysis.stability.identify): :func:`sampled_mode_response`.
 
 Fig 12 (k = 5 and 10 N/mm oscillatory, 15 N/mm not, all bounded) pins the plant down to a
 narrow ridge: with a one-sample delay and a first-order servo lag it needs
@@ -36,6 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
+
+from .control import check_law
 
 CLASSES = ("unstable", "oscillatory", "overshooting", "non-oscillatory")
 
@@ -80,6 +88,15 @@ class Loop:
     def spectral_radius(self) -> float:
         return float(max(abs(np.linalg.eigvals(self.phi))))
 
+    def residual(self) -> np.ndarray:
+        """The standing force per unit f_0 once settled (3, 3): F (I - Phi)^-1 Gam + D; a
+        ValueError if the loop is not stable (it never settles)."""
+        if self.spectral_radius >= 1.0:
+            raise ValueError(f"the loop is not stable (spectral radius "
+                             f"{self.spectral_radius:.4g} >= 1): it has no standing force")
+        x = np.linalg.solve(np.eye(self.phi.shape[0]) - self.phi, self.gam)
+        return self.f_out @ x + self.f_feed
+
     def response(self, f0: np.ndarray, n: int, x0: np.ndarray | None = None) -> np.ndarray:
         """Measured internal forces f_0..f_{n-1} (n, 3) from rest (or ``x0``) under f_0."""
         x = np.zeros(self.phi.shape[0]) if x0 is None else x0
@@ -114,9 +131,15 @@ def _plant(k_e, period, servo: dict, sensor_tau: float):
 
 def closed_loop(k_e: np.ndarray, k_i, period: float, tau: float | None = None,
                 omega: float | None = None, zeta: float | None = None,
-                sensor_tau: float = 0.0, integral_gain: float = 0.0, delay: int = 0) -> Loop:
+                sensor_tau: float = 0.0, integral_gain: float = 0.0, delay: int = 0,
+                law: str = "proportional") -> Loop:
     """The sampled loop of the module doc; ``k_i`` [N/m], scalar or (3,);
-    ``sensor_tau`` [s] a first-order low-pass between the true and the measured force."""
+    ``sensor_tau`` [s] a first-order low-pass between the true and the measured force;
+    ``law`` "proportional" (with the integral extension if ``integral_gain``) or
+    "accumulating" (not with ``integral_gain``: ValueError, as in the controller)."""
+    check_law(law, integral=bool(integral_gain))
+    if law == "accumulating":
+        integral_gain = 1.0  # z_n = s_{n-1}: u_n = z_n + K^-1 f_n = s_n
     k_e = np.asarray(k_e, dtype=float)
     kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_i, dtype=float), (3,)))
     if not np.all(np.isfinite(kinv)) or np.any(np.diag(kinv) <= 0):
@@ -158,6 +181,62 @@ def proportional_residual(k_e: np.ndarray, k_i) -> np.ndarray:
     """(I + K_e K^-1)^-1 (3, 3): standing force left by the proportional law (stable loop)."""
     kinv = np.diag(1.0 / np.broadcast_to(np.asarray(k_i, dtype=float), (3,)))
     return np.linalg.inv(np.eye(3) + np.asarray(k_e, dtype=float) @ kinv)
+
+
+def residual(k_e: np.ndarray, k_i, law: str = "proportional") -> np.ndarray:
+    """The standing force per unit f_0 (3, 3) that ``law`` leaves once a stable loop has
+    settled: (I + K_e K^-1)^-1 for the proportional law (:func:`proportional_residual`), zero
+    for the accumulating law (its sum grows until the reading is zero, for any linear plant).
+    Stability is the loop's own question (:func:`classify_loop`, :meth:`Loop.residual`)."""
+    if check_law(law) == "proportional":
+        return proportional_residual(k_e, k_i)
+    return np.zeros((3, 3))
+
+
+def sampled_mode_response(step: np.ndarray, k_i: float, n: int = 100,
+                          law: str = "proportional") -> np.ndarray:
+    """f_n / f_0 of one mode of an identified plant under ``law`` with gain ``k_i`` [N/m].
+
+    ``step`` (m+1,): the mode's sampled reading per unit internal displacement [N/m], m
+    samples after a step of the command (its last value held after m). Gauss-Seidel timing,
+    the reading at sample n sets the command applied from n on:
+
+        f_n = 1 - sum_{j <= n-1} step_{n-j} (u_j - u_{j-1}),
+        u_j = f_j / k (proportional) or u_j = u_{j-1} + f_j / k (accumulating).
+
+    >>> s = np.r_[0.0, np.full(30, 4.0)]   # a lag-free mode of 4 N/m
+    >>> np.round(sampled_mode_response(s, 10.0, 4), 4).tolist()
+    [1.0, 0.6, 0.76, 0.696]
+    >>> np.round(sampled_mode_response(s, 10.0, 4, "accumulating"), 4).tolist()
+    [1.0, 0.6, 0.36, 0.216]
+    """
+    accumulating = check_law(law) == "accumulating"
+    s = np.concatenate([step, np.full(max(0, n - len(step) + 1), step[-1])])
+    f = np.empty(n)
+    du = np.zeros(n)
+    u_prev = 0.0
+    for i in range(n):
+        f[i] = 1.0 - float(np.dot(s[i:0:-1], du[:i])) if i else 1.0
+        u = u_prev + f[i] / k_i if accumulating else f[i] / k_i
+        du[i] = u - u_prev
+        u_prev = u
+        if not np.isfinite(f[i]) or abs(f[i]) > 1e6:
+            f[i:] = np.nan
+            break
+    return f
+
+
+def sampled_mode_residual(step: np.ndarray, k_i: float, law: str = "proportional") -> float:
+    """f_inf / f_0 of one mode of an identified plant once the loop has settled (a stable
+    loop: :func:`sampled_mode_response`): 1 / (1 + step_inf / k) for the proportional law,
+    0 for the accumulating law.
+
+    >>> sampled_mode_residual(np.r_[0.0, np.full(30, 4.0)], 10.0)
+    0.7142857142857143
+    """
+    if check_law(law) == "accumulating":
+        return 0.0
+    return 1.0 / (1.0 + float(step[-1]) / k_i)
 
 
 def classify(series: np.ndarray, settled: float | None = None, osc_swing: float = 0.05,

@@ -10,11 +10,13 @@ stiffness *and* the lag (servo dynamics, amplifier filter).
 The paper's law then closes a discrete loop per mode (GS timing: the reading at sample n sets
 the command applied from n on):
 
-    f_n = f_0 - sum_{j <= n-1} s_{n-j} (u_j - u_{j-1}),   u_j = f_j / k,
+    f_n = f_0 - sum_{j <= n-1} s_{n-j} (u_j - u_{j-1}),   u_j = f_j / k (proportional)
+                                                          u_j = u_{j-1} + f_j / k (accumulating)
 
-which :func:`predict_class` simulates and classifies with the same criteria as the
-co-simulations (models.loop.classify). The boundary in the (slit stiffness, k_i) plane is
-where the class changes.
+which :func:`predict_class` simulates (models.loop.sampled_mode_response) and classifies
+with the same criteria as the co-simulations (models.loop.classify), and
+:func:`predict_residual` settles. The boundary in the (slit stiffness, k_i) plane is where
+the class changes.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.loop import classify, worst_class
+from models.loop import classify, sampled_mode_residual, sampled_mode_response, worst_class
 from models.schema import N_PER_MM
 
 
@@ -72,29 +74,27 @@ def identify(slit_n_per_mm: float, samples: int = 40, amplitude: float = 3e-4,
     return Identified(slit_n_per_mm, k_int, modes, step, sample_period)
 
 
-def mode_response(step: np.ndarray, k_i: float, n: int = 100) -> np.ndarray:
-    """f_n / f_0 of one mode under the paper's law with gain ``k_i``
-    [N/m]."""
-    s = np.concatenate([step, np.full(max(0, n - len(step) + 1), step[-1])])
-    f = np.empty(n)
-    du = np.zeros(n)
-    u_prev = 0.0
-    for i in range(n):
-        f[i] = 1.0 - float(np.dot(s[i:0:-1], du[:i])) if i else 1.0
-        u = f[i] / k_i
-        du[i] = u - u_prev
-        u_prev = u
-        if not np.isfinite(f[i]) or abs(f[i]) > 1e6:
-            f[i:] = np.nan
-            break
-    return f
+def mode_response(step: np.ndarray, k_i: float, n: int = 100,
+                  law: str = "proportional") -> np.ndarray:
+    """f_n / f_0 of one mode under ``law`` with gain ``k_i`` [N/m]
+    (models.loop.sampled_mode_response)."""
+    return sampled_mode_response(step, k_i, n, law)
 
 
-def predict_class(ident: Identified, k_i: float, n: int = 100) -> str:
-    """Worst class over the three modes at gain ``k_i`` [N/m]."""
+def predict_class(ident: Identified, k_i: float, n: int = 100,
+                  law: str = "proportional") -> str:
+    """Worst class over the three modes at gain ``k_i`` [N/m] under ``law``."""
     out = []
     for m in range(3):
-        f = mode_response(ident.step[m], k_i, n)
+        f = mode_response(ident.step[m], k_i, n, law)
         out.append(classify(f, settled=None if not np.all(np.isfinite(f)) else
                             float(np.mean(f[-n // 4:]))))
     return worst_class(out)
+
+
+def predict_residual(ident: Identified, k_i: float, law: str = "proportional") -> np.ndarray:
+    """The standing force per unit f_0 (3, 3) that ``law`` at gain ``k_i`` [N/m] leaves on the
+    identified plant once settled: modes diag(r_m) modes^T, r_m = 1 / (1 + s_m,inf / k) for
+    the proportional law, 0 for the accumulating law (a stable loop: :func:`predict_class`)."""
+    r = [sampled_mode_residual(ident.step[m], k_i, law) for m in range(3)]
+    return ident.modes @ np.diag(r) @ ident.modes.T
