@@ -1,6 +1,9 @@
-"""The controller's shipped reference result: ``Controller_in.csv`` (a scripted input)
-and ``Controller_ref.csv`` beside this module (the joint targets the Python reference
-models.control.joint_targets gives for it, under the FMU's sample-and-hold timing).
+"""The controller's shipped reference results: ``Controller_in.csv`` (a scripted input)
+and, beside this module, per law (:data:`REFS`) the joint targets the Python reference
+models.control gives for it under the FMU's sample-and-hold timing: ``Controller_ref.csv``
+with ``law = 0`` (proportional), ``Controller_accumulating_ref.csv`` with ``law = 1`` (the
+sum carried from sample to sample); the other start values the FMU's. Each names its law,
+so a change of prototype.toml's default law leaves both valid.
 
 Timing, with a communication step of one sample period T_s (the FMU's default experiment):
 the output at t_0 is the sample of the initial input; the output at t_k (k >= 1) is the sample
@@ -16,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from fmpy.util import write_csv
 
-from models.control import joint_targets
+from models.control import internal_correction, targets_from_correction
 from models.parameters import Params, load_params
 
 from .variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS, STATUS_CODES
@@ -24,6 +27,8 @@ from .variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS, STATUS_CODES
 CONTROLLER = Path(__file__).resolve().parent
 INPUT_CSV = CONTROLLER / "Controller_in.csv"
 REF_CSV = CONTROLLER / "Controller_ref.csv"
+#: the reference result of each law (the FMU's ``law`` set to it)
+REFS = {"proportional": REF_CSV, "accumulating": CONTROLLER / "Controller_accumulating_ref.csv"}
 STOP_TIME = 2.0
 MAX_CORRECTION = 3e-3  # the FMU's start value of max_correction [m]
 
@@ -46,27 +51,33 @@ def reference_input(p: Params) -> np.ndarray:
     return sig
 
 
-def reference_result(p: Params, sig: np.ndarray) -> np.ndarray:
-    """Joint targets, status and applied dP_i at each row time of ``sig`` (see module doc)."""
+def reference_result(p: Params, sig: np.ndarray, law: str = "proportional") -> np.ndarray:
+    """Joint targets and status under ``law`` at each row time of ``sig`` (module doc)."""
     k_i = p.controller.k_i
+    state = np.zeros(3)
     out = np.zeros(len(sig), dtype=[("time", float), *((n, float) for n in JOINT_OUTPUTS),
                                     ("status", float)])
     out["time"] = sig["time"]
     for i in range(len(sig)):
         row = sig[max(i - 1, 0)]
         pose = [row[n] for n in POSE_INPUTS]
+        # rows 0 and 1 both sample the input at t_0: in initialization and in the first step
         f = np.array([row[n] for n in FORCE_INPUTS])
-        q = joint_targets(p, pose, f, k_i, max_correction=MAX_CORRECTION)
+        before = state
+        dpi, state = internal_correction(law, state, f, k_i, MAX_CORRECTION)
+        q = targets_from_correction(p, pose, dpi)
         for n, v in zip(JOINT_OUTPUTS, q, strict=True):
             out[n][i] = v
-        bounded = np.max(np.abs(f / k_i)) > MAX_CORRECTION
+        unbounded = (before + f / k_i if law == "accumulating" else f / k_i)
+        bounded = np.max(np.abs(unbounded)) > MAX_CORRECTION
         out["status"][i] = STATUS_CODES["BOUNDED" if bounded else "OK"][0]
     return out
 
 
-def write_reference(params_path=None) -> tuple[Path, Path]:
+def write_reference(params_path=None) -> tuple[Path, ...]:
     p = load_params(params_path)
     sig = reference_input(p)
     write_csv(str(INPUT_CSV), sig)
-    write_csv(str(REF_CSV), reference_result(p, sig))
-    return INPUT_CSV, REF_CSV
+    for law, path in REFS.items():
+        write_csv(str(path), reference_result(p, sig, law))
+    return (INPUT_CSV, *REFS.values())

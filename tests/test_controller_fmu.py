@@ -19,6 +19,7 @@ from controller.build import ensure_controller_fmus
 from controller.variables import (
     FORCE_INPUTS,
     JOINT_OUTPUTS,
+    LAW_CODES,
     POSE_INPUTS,
     VARIABLES,
     start_values,
@@ -32,6 +33,9 @@ from models.parameters import DEFAULT_PARAMS, load_params
 
 P = load_params()
 TS = P.controller.sample_period
+#: these tests are of the proportional law (and the FMU's mechanics): pinned, whatever the
+#: default of prototype.toml [controller] law (the accumulating law: test_controller_laws.py)
+PROPORTIONAL = LAW_CODES["proportional"]
 VERSIONS = ["fmi2", "fmi3"]
 
 
@@ -112,7 +116,7 @@ def test_source_fmu_builds_with_fmpy_and_matches(fmus, version, tmp_path):
     from fmpy.build import build_platform_binary
     from fmpy.util import read_csv
 
-    from controller.reference import INPUT_CSV, REF_CSV, STOP_TIME
+    from controller.reference import INPUT_CSV, REFS, STOP_TIME
 
     with zipfile.ZipFile(fmus[version]) as z:
         z.extractall(tmp_path / "fmu")
@@ -121,7 +125,7 @@ def test_source_fmu_builds_with_fmpy_and_matches(fmus, version, tmp_path):
     build_platform_binary(tmp_path / "fmu", build_dir=tmp_path / "cmake")
     res = simulate_fmu(str(tmp_path / "fmu"), stop_time=STOP_TIME, step_size=TS,
                        output_interval=TS, input=read_csv(str(INPUT_CSV)))
-    ref = read_csv(str(REF_CSV))
+    ref = read_csv(str(REFS[P.controller.law]))  # the start values: the default law
     for name in JOINT_OUTPUTS:
         np.testing.assert_allclose(res[name], ref[name], rtol=0, atol=1e-9, err_msg=name)
 
@@ -139,7 +143,7 @@ def test_sample_and_hold_with_5_ms_steps(fmus, version, start):
     f1 = [3.0, -1.0, 0.5]
     q0, q1 = ref(pose0, [0, 0, 0]), ref(pose1, f1)
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(start_time=start) == OK
+        assert c.initialize(law=PROPORTIONAL, start_time=start) == OK
         set_inputs(c, pose1, f1)
         h = 0.005
         for n in range(1, 4):  # t = start + 5, 10, 15 ms: held
@@ -162,7 +166,8 @@ def test_long_step_applies_every_crossed_instant(fmus, version):
     u = f[0] / P.controller.k_i
     t_i = 0.1
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(integral=True, integral_time=t_i, max_correction=1.0) == OK
+        assert c.initialize(law=PROPORTIONAL, integral=True, integral_time=t_i,
+                            max_correction=1.0) == OK
         c.set(f_i1=f[0])
         assert c.step(0.0, 0.05) == OK  # instants 0.02 and 0.04
         d = c.get("dP_i1")[0]
@@ -174,8 +179,8 @@ def test_two_instances_do_not_share_state(fmus, version):
     pose_a = nominal_pose(P.geometry) + [0.02, 0, 0, 0, 0, 0]
     pose_b = nominal_pose(P.geometry) + [0, -0.02, 0.01, 0.1, 0, 0]
     with FMUSlave(fmus[version], "a") as a, FMUSlave(fmus[version], "b") as b:
-        assert a.initialize(k_i1_n_per_mm=10.0, integral=True) == OK
-        assert b.initialize() == OK
+        assert a.initialize(law=PROPORTIONAL, k_i1_n_per_mm=10.0, integral=True) == OK
+        assert b.initialize(law=PROPORTIONAL) == OK
         set_inputs(a, pose_a, [5.0, 0, 0])
         set_inputs(b, pose_b, [0, -4.0, 0])
         for _ in range(5):
@@ -196,7 +201,7 @@ def test_two_instances_do_not_share_state(fmus, version):
 @pytest.mark.parametrize("version", VERSIONS)
 def test_fmu_state_round_trip(fmus, version):
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(integral=True) == OK
+        assert c.initialize(law=PROPORTIONAL, integral=True) == OK
         c.set(f_i1=4.0)
         c.step(h=TS)
         fmu = c.fmu

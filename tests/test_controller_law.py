@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from controller.build import ensure_controller_fmus
-from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, LAW_CODES, POSE_INPUTS
 from fmus.slave import OK, FMUSlave
 from models.control import joint_targets
 from models.geometry import nominal_pose
@@ -20,6 +20,9 @@ from models.statics import SIDES, internal_coupling, internal_rows
 
 P = load_params()
 TS = P.controller.sample_period
+#: these tests are of the proportional law (and the FMU's mechanics): pinned, whatever the
+#: default of prototype.toml [controller] law (the accumulating law: test_controller_laws.py)
+PROPORTIONAL = LAW_CODES["proportional"]
 N_RANDOM = 1000
 
 
@@ -59,7 +62,8 @@ def test_random_poses_match_python_reference(fmus, version):
     ref = np.array([joint_targets(P, pose, f, k_i_n_per_mm * 1e3)
                     for pose, f in zip(poses, forces, strict=True)])  # raises if out of range
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(**{f"k_i{i + 1}_n_per_mm": k for i, k in enumerate(k_i_n_per_mm)},
+        assert c.initialize(law=PROPORTIONAL,
+                            **{f"k_i{i + 1}_n_per_mm": k for i, k in enumerate(k_i_n_per_mm)},
                             max_correction=np.inf) == OK
         q, status = run_samples(c, poses, forces)
     assert np.all(status == 0)
@@ -77,7 +81,7 @@ def test_correction_bound_scales_like_reference(fmus, version):
     ref = np.array([joint_targets(P, pose, f, P.controller.k_i, max_correction=bound)
                     for pose, f in zip(poses, forces, strict=True)])
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(max_correction=bound) == OK
+        assert c.initialize(law=PROPORTIONAL, max_correction=bound) == OK
         q, status = run_samples(c, poses, forces)
         dpi = c.get_reals(["dP_i1", "dP_i2", "dP_i3"])
     assert np.max(np.abs(q - ref)) < 1e-9
@@ -91,14 +95,14 @@ def test_feedback_off_and_non_redundant(fmus, version):
     off = np.array([joint_targets(P, pose, f, 1.0, feedback=False)
                     for pose, f in zip(poses, forces, strict=True)])
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(feedback=False) == OK
+        assert c.initialize(law=PROPORTIONAL, feedback=False) == OK
         q, _ = run_samples(c, poses, forces)
         assert c.get("swings_driven")[0]  # redundant by default
     assert np.max(np.abs(q - off)) < 1e-9
     on = np.array([joint_targets(P, pose, f, P.controller.k_i)
                    for pose, f in zip(poses, forces, strict=True)])
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(redundant=False) == OK
+        assert c.initialize(law=PROPORTIONAL, redundant=False) == OK
         q, _ = run_samples(c, poses, forces)
         assert not c.get("swings_driven")[0]
     # Same law; the plant leaves the swings free (the six motor targets are what counts).
@@ -124,7 +128,8 @@ def test_integral_term_law(fmus, version):
             z = zc
         expected.append(d)
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(integral=True, integral_time=t_i, max_correction=bound,
+        assert c.initialize(law=PROPORTIONAL, integral=True, integral_time=t_i,
+                            max_correction=bound,
                             **dict(zip(POSE_INPUTS, pose, strict=True))) == OK
         c.set(**dict(zip(FORCE_INPUTS, f, strict=True)))
         got = []
@@ -157,7 +162,7 @@ def test_correction_is_negative_feedback(fmus, version):
     k = P.controller.k_i
     pose = nominal_pose(P.geometry) + [0.01, -0.005, 0.0, 0.05, -0.08, 0.1]
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(**dict(zip(POSE_INPUTS, pose, strict=True))) == OK
+        assert c.initialize(law=PROPORTIONAL, **dict(zip(POSE_INPUTS, pose, strict=True))) == OK
 
         def targets(f):
             c.set(**dict(zip(FORCE_INPUTS, f, strict=True)))

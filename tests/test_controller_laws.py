@@ -175,20 +175,22 @@ def test_fmu_state_round_trip_keeps_the_accumulated_sum(fmus, version):
 @pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize("value", [2, -1, 7])
 def test_a_bad_law_is_refused_naming_the_value_and_what_is_allowed(fmus, version, value):
+    default = LAW_CODES[P.controller.law]  # the FMU's start value
     with FMUSlave(fmus[version]) as c:
         assert c.initialize() == OK
+        assert c.get("law") == [default]
         assert c.set(law=value) == ERROR
         msg = c.take_messages()[-1][2]
         assert msg == (f"law = {value} is not allowed: it must be 0 (proportional) or 1 "
-                       f"(accumulating); keeping 0")
-        assert c.get("law") == [0]
+                       f"(accumulating); keeping {default}")
+        assert c.get("law") == [default]
         assert c.step(h=TS) == OK  # the instance stays usable
 
 
 @pytest.mark.parametrize("version", VERSIONS)
 def test_the_integral_extension_is_refused_with_the_accumulating_law(fmus, version):
     with FMUSlave(fmus[version]) as c:
-        assert c.initialize(integral=True) == OK
+        assert c.initialize(law=0, integral=True) == OK
         assert c.set(law=1) == ERROR
         msg = c.take_messages()[-1][2]
         assert "law = 1 (accumulating) is not allowed with integral = true" in msg
@@ -208,10 +210,10 @@ def _doc(**controller) -> dict:
 
 
 def test_scenario_law_defaults_to_the_parameter_file_and_is_checked():
-    assert scenario_from_dict(_doc()).law == P.controller.law == "proportional"
-    other = P.replace("controller", law="accumulating")
-    assert scenario_from_dict(_doc(), p=other).law == "accumulating"
-    assert scenario_from_dict(_doc(law="accumulating")).law == "accumulating"
+    assert scenario_from_dict(_doc()).law == P.controller.law
+    for law in LAWS:
+        assert scenario_from_dict(_doc(), p=P.replace("controller", law=law)).law == law
+        assert scenario_from_dict(_doc(law=law)).law == law
     with pytest.raises(ScenarioError, match=r"\[controller\] law = 'integrating' must be one "
                                             r"of \['proportional', 'accumulating'\]"):
         scenario_from_dict(_doc(law="integrating"))
@@ -302,3 +304,25 @@ def test_the_accumulating_law_removes_the_standing_force_the_proportional_law_le
     assert (np.linalg.norm(left["proportional"] - predicted)
             < 0.05 * np.linalg.norm(predicted))
     assert np.linalg.norm(left["accumulating"]) < 0.01 * np.linalg.norm(f0)
+
+
+def test_the_single_fmu_runs_the_accumulating_law_as_our_master(system_fmus, tmp_path):
+    from fmpy import simulate_fmu
+
+    from cosim.engine.master import Master
+    from cosim.engine.run import RECORD
+    from cosim.handoff.export import export_fmu, scenario_system
+
+    sc = dataclasses.replace(_short("accumulating"), end_time_s=0.4, move_time_s=0.4)
+    fmu = export_fmu(sc, tmp_path / "sys.fmu", system_fmus)
+    theirs = simulate_fmu(str(fmu), stop_time=sc.end_time_s, step_size=0.01,
+                          output_interval=0.01, output=list(RECORD))
+    comps, cons = scenario_system(sc, system_fmus)
+    mine = Master(comps, cons, sc.coupling).run(sc.end_time_s, {}, RECORD)
+    proportional = Master(*scenario_system(dataclasses.replace(sc, law="proportional"),
+                                           system_fmus), sc.coupling).run(sc.end_time_s, {},
+                                                                          RECORD)
+    assert len(theirs) == len(mine)
+    for col in RECORD:
+        assert np.abs(theirs[col] - mine[col]).max() < 1e-9, col
+    assert np.abs(mine["ctrl.dP_i1"] - proportional["ctrl.dP_i1"]).max() > 1e-4

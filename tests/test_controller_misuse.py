@@ -12,7 +12,7 @@ import pytest
 from fmpy import extract, read_model_description
 
 from controller.build import ensure_controller_fmus
-from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, POSE_INPUTS
+from controller.variables import FORCE_INPUTS, JOINT_OUTPUTS, LAW_CODES, POSE_INPUTS
 from fmus.slave import ERROR, OK, WARNING, FMUSlave
 from models.control import joint_targets
 from models.errors import JointLimitError, UnreachablePoseError
@@ -21,6 +21,9 @@ from models.parameters import load_params
 
 P = load_params()
 TS = P.controller.sample_period
+#: these tests are of the proportional law (and the FMU's mechanics): pinned, whatever the
+#: default of prototype.toml [controller] law (the accumulating law: test_controller_laws.py)
+PROPORTIONAL = LAW_CODES["proportional"]
 VERSIONS = ["fmi2", "fmi3"]
 REAL = {"fmi2": "Real", "fmi3": "Float64"}
 INT = {"fmi2": "Integer", "fmi3": "Int32"}
@@ -45,7 +48,7 @@ def last_error(c) -> str:
 
 
 def running(c):
-    assert c.initialize() == OK
+    assert c.initialize(law=PROPORTIONAL) == OK
     assert c.step(0.0, TS) == OK
     return c
 
@@ -64,7 +67,7 @@ def test_get_before_initialization(slave):
 
 
 def test_exit_initialization_twice(slave):
-    assert slave.initialize() == OK
+    assert slave.initialize(law=PROPORTIONAL) == OK
     assert slave.exit_initialization() == ERROR
     assert "ExitInitializationMode: illegal call sequence" in last_error(slave)
 
@@ -89,7 +92,7 @@ def test_reset_returns_to_instantiated(slave):
     assert slave.call("Reset") == OK
     assert slave.step(0.0, TS) == ERROR  # must initialize again
     slave.take_messages()
-    assert slave.initialize() == OK
+    assert slave.initialize(law=PROPORTIONAL) == OK
     assert slave.get("k_i1_n_per_mm") == [pytest.approx(15.0)]  # defaults back
 
 
@@ -221,7 +224,7 @@ def test_pose_outside_workspace_holds_targets(slave, pose, code, exc, words):
 
 def test_bad_initial_input_falls_back_to_nominal_targets(slave):
     slave.set(f_i2=math.nan)
-    assert slave.initialize() == WARNING
+    assert slave.initialize(law=PROPORTIONAL) == WARNING
     assert "input f_i2 = nan" in last_error(slave)
     np.testing.assert_allclose(slave.get_reals(JOINT_OUTPUTS),
                                joint_targets(P, nominal_pose(P.geometry), [0, 0, 0], 1.0),
