@@ -213,7 +213,7 @@ def model_description_fmi2(model: CModel, p: Params, token: str) -> str:
                variableNamingConvention="flat", numberOfEventIndicators=0) + ">",
            "  <CoSimulation" + _attrs(
                modelIdentifier=model.identifier, canHandleVariableCommunicationStepSize="true",
-               canGetAndSetFMUstate="true", canSerializeFMUstate="false",
+               canGetAndSetFMUstate="true", canSerializeFMUstate="true",
                providesDirectionalDerivative="false", canInterpolateInputs="false",
                maxOutputDerivativeOrder=0, canBeInstantiatedOnlyOncePerProcess="false",
                canNotUseMemoryManagementFunctions="true") + ">",
@@ -257,7 +257,7 @@ def model_description_fmi3(model: CModel, p: Params, token: str) -> str:
                variableNamingConvention="flat") + ">",
            "  <CoSimulation" + _attrs(
                modelIdentifier=model.identifier, canHandleVariableCommunicationStepSize="true",
-               canGetAndSetFMUState="true", canSerializeFMUState="false",
+               canGetAndSetFMUState="true", canSerializeFMUState="true",
                providesDirectionalDerivatives="false", providesAdjointDerivatives="false",
                canBeInstantiatedOnlyOncePerProcess="false", hasEventMode="false",
                providesIntermediateUpdate="false", maxOutputDerivativeOrder=0) + "/>"]

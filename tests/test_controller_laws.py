@@ -173,6 +173,46 @@ def test_fmu_state_round_trip_keeps_the_accumulated_sum(fmus, version):
 
 
 @pytest.mark.parametrize("version", VERSIONS)
+def test_serialized_state_carries_the_sum_into_another_instance(fmus, version):
+    """Serialize the state after 6 samples of the accumulating law, deserialize it into a
+    second instance (its own sum 0): both go on alike; a damaged blob is refused, named."""
+    f = np.array([2.0, 1.0, -3.0])
+
+    def go_on(c):
+        out = []
+        for k in range(3):
+            c.set(f_i1=1.0 - k, f_i2=0.5, f_i3=2.0)
+            assert c.step(h=TS) == OK
+            out.append(c.get_reals([*DPI, *JOINT_OUTPUTS]))
+        return np.array(out)
+
+    with FMUSlave(fmus[version], "a") as a, FMUSlave(fmus[version], "b") as b:
+        assert a.initialize(law=1) == OK and b.initialize(law=1) == OK
+        a.set(**dict(zip(FORCE_INPUTS, f, strict=True)))
+        for _ in range(6):
+            a.step(h=TS)
+        state = _get_state(a, version)
+        blob = a.fmu.serializeFMUState(state)
+        _free_state(a, version, state)
+        first = go_on(a)
+        other = b.fmu.deserializeFMUState(blob)
+        _set_state(b, version, other)
+        _free_state(b, version, other)
+        b.time = 6 * TS
+        np.testing.assert_allclose(b.get_reals(DPI), 6 * f / P.controller.k_i, rtol=1e-14)
+        second = go_on(b)
+        with pytest.raises(Exception, match="DeserializeFMUState|DeSerializeFMUstate"):
+            b.fmu.deserializeFMUState(blob[:-8])
+        assert "a state of this FMU has" in b.take_messages()[-1][2]
+        damaged = bytearray(blob)
+        damaged[10] ^= 0xFF  # inside the instantiation token
+        with pytest.raises(Exception, match="DeserializeFMUState|DeSerializeFMUstate"):
+            b.fmu.deserializeFMUState(bytes(damaged))
+        assert "not a state of this build" in b.take_messages()[-1][2]
+    np.testing.assert_array_equal(first, second)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize("value", [2, -1, 7])
 def test_a_bad_law_is_refused_naming_the_value_and_what_is_allowed(fmus, version, value):
     default = LAW_CODES[P.controller.law]  # the FMU's start value

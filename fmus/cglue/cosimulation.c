@@ -209,6 +209,7 @@ InstanceState *cs_get_state(Instance *inst, InstanceState *reuse) {
         cs_log(inst, M_ERROR, "GetFMUState: out of memory");
         return NULL;
     }
+    memset(s, 0, sizeof *s);  /* defined padding: the serialized bytes are reproducible */
     s->m = inst->m;
     s->state = inst->state;
     s->start_time = inst->start_time;
@@ -223,4 +224,64 @@ void cs_set_state(Instance *inst, const InstanceState *s) {
     inst->start_time = s->start_time;
     inst->time = s->time;
     inst->next_sample = s->next_sample;
+}
+
+#define STATE_MAGIC "CSFMUST1"
+#define TOKEN_LEN 64
+
+typedef struct {
+    char magic[8];
+    char token[TOKEN_LEN];  /* INSTANTIATION_TOKEN, zero padded */
+    unsigned long long size;  /* sizeof(InstanceState) */
+} StateHeader;
+
+size_t cs_serialized_size(void) { return sizeof(StateHeader) + sizeof(InstanceState); }
+
+static void state_header(StateHeader *h) {
+    memset(h, 0, sizeof *h);
+    memcpy(h->magic, STATE_MAGIC, sizeof h->magic);
+    strncpy(h->token, INSTANTIATION_TOKEN, TOKEN_LEN - 1);
+    h->size = sizeof(InstanceState);
+}
+
+MStatus cs_serialize(Instance *inst, const InstanceState *s, unsigned char *out, size_t size) {
+    StateHeader h;
+    if (!s || !out) {
+        cs_log(inst, M_ERROR, "SerializeFMUState: NULL state or buffer");
+        return M_ERROR;
+    }
+    if (size < cs_serialized_size()) {
+        cs_log(inst, M_ERROR, "SerializeFMUState: buffer of %lu bytes; the state needs %lu",
+               (unsigned long)size, (unsigned long)cs_serialized_size());
+        return M_ERROR;
+    }
+    state_header(&h);
+    memcpy(out, &h, sizeof h);
+    memcpy(out + sizeof h, s, sizeof *s);
+    return M_OK;
+}
+
+InstanceState *cs_deserialize(Instance *inst, const unsigned char *in, size_t size,
+                              InstanceState *reuse) {
+    StateHeader want, got;
+    InstanceState *s;
+    if (!in || size != cs_serialized_size()) {
+        cs_log(inst, M_ERROR, "DeserializeFMUState: %lu bytes; a state of this FMU has %lu",
+               (unsigned long)(in ? size : 0), (unsigned long)cs_serialized_size());
+        return NULL;
+    }
+    state_header(&want);
+    memcpy(&got, in, sizeof got);
+    if (memcmp(&want, &got, sizeof want) != 0) {
+        cs_log(inst, M_ERROR, "DeserializeFMUState: not a state of this build (expected "
+               "instantiation token %s)", INSTANTIATION_TOKEN);
+        return NULL;
+    }
+    s = reuse ? reuse : (InstanceState *)malloc(sizeof *s);
+    if (!s) {
+        cs_log(inst, M_ERROR, "DeserializeFMUState: out of memory");
+        return NULL;
+    }
+    memcpy(s, in + sizeof got, sizeof *s);
+    return s;
 }

@@ -70,5 +70,13 @@ MStatus cs_no_such_variable(Instance *inst, unsigned vr, const char *type);
 
 InstanceState *cs_get_state(Instance *inst, InstanceState *reuse);
 void cs_set_state(Instance *inst, const InstanceState *s);
+/* Serialized FMU state: a header (magic, the instantiation token, the snapshot's size) and
+ * the snapshot's bytes, valid for an FMU of the same build only (the token says which). */
+size_t cs_serialized_size(void);
+MStatus cs_serialize(Instance *inst, const InstanceState *s, unsigned char *out, size_t size);
+/* A new snapshot (or *reuse) from serialized bytes; NULL with an error logged if they are
+ * not a state of this build. */
+InstanceState *cs_deserialize(Instance *inst, const unsigned char *in, size_t size,
+                              InstanceState *reuse);
 
 #endif

@@ -225,22 +225,31 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
     BEGIN(SerializedFMUstateSize, M_ALL)
-    UNUSED(FMUstate); UNUSED(size);
-    return (fmi2Status)unsupported(inst, "fmi2SerializedFMUstateSize");
+    if (!FMUstate || !size) {
+        cs_log(inst, M_ERROR, "fmi2SerializedFMUstateSize: NULL state or size");
+        return fmi2Error;
+    }
+    *size = cs_serialized_size();
+    return (fmi2Status)status;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serialized[],
                                  size_t size) {
     BEGIN(SerializeFMUstate, M_ALL)
-    UNUSED(FMUstate); UNUSED(serialized); UNUSED(size);
-    return (fmi2Status)unsupported(inst, "fmi2SerializeFMUstate");
+    return (fmi2Status)cs_serialize(inst, (const InstanceState *)FMUstate,
+                                    (unsigned char *)serialized, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serialized[], size_t size,
                                    fmi2FMUstate *FMUstate) {
+    InstanceState *s;
     BEGIN(DeSerializeFMUstate, M_ALL)
-    UNUSED(serialized); UNUSED(size); UNUSED(FMUstate);
-    return (fmi2Status)unsupported(inst, "fmi2DeSerializeFMUstate");
+    if (!FMUstate) return fmi2Error;
+    s = cs_deserialize(inst, (const unsigned char *)serialized, size,
+                       (InstanceState *)*FMUstate);
+    if (!s) return fmi2Error;
+    *FMUstate = s;
+    return (fmi2Status)status;
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],

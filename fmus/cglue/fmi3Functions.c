@@ -334,22 +334,31 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState,
                                       size_t *size) {
     BEGIN(SerializedFMUStateSize, M_ALL)
-    UNUSED(FMUState); UNUSED(size);
-    return unsupported(inst, "fmi3SerializedFMUStateSize");
+    if (!FMUState || !size) {
+        cs_log(inst, M_ERROR, "fmi3SerializedFMUStateSize: NULL state or size");
+        return fmi3Error;
+    }
+    *size = cs_serialized_size();
+    return (fmi3Status)status;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size) {
     BEGIN(SerializeFMUState, M_ALL)
-    UNUSED(FMUState); UNUSED(serializedState); UNUSED(size);
-    return unsupported(inst, "fmi3SerializeFMUState");
+    return (fmi3Status)cs_serialize(inst, (const InstanceState *)FMUState,
+                                    (unsigned char *)serializedState, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState *FMUState) {
+    InstanceState *s;
     BEGIN(DeserializeFMUState, M_ALL)
-    UNUSED(serializedState); UNUSED(size); UNUSED(FMUState);
-    return unsupported(inst, "fmi3DeserializeFMUState");
+    if (!FMUState) return fmi3Error;
+    s = cs_deserialize(inst, (const unsigned char *)serializedState, size,
+                       (InstanceState *)*FMUState);
+    if (!s) return fmi3Error;
+    *FMUState = s;
+    return (fmi3Status)status;
 }
 
 /* ---- co-simulation ------------------------------------------------------------------- */
