@@ -260,6 +260,11 @@ def test_scenario_law_defaults_to_the_parameter_file_and_is_checked():
     with pytest.raises(ScenarioError, match=r"law = 'accumulating' with integral = true: the "
                                             r"integral term extends the proportional law"):
         scenario_from_dict(_doc(law="accumulating", integral=True))
+    # a file that asks for the integral term and writes no law gets the law it extends,
+    # whatever the default (fig13c_integral)
+    for law in LAWS:
+        sc = scenario_from_dict(_doc(integral=True), p=P.replace("controller", law=law))
+        assert sc.law == "proportional" and sc.integral
 
 
 @pytest.fixture(scope="module")

@@ -10,9 +10,11 @@ A scenario file (``cosim/scenarios/<name>.toml``)::
     feedback = true
     k_i_n_per_mm = 15.0             # a list makes a family of runs (fig12); default and
                                     # range: prototype.toml [controller]
-    law = "proportional"           # or "accumulating" (models.control); default: prototype.toml
-    integral = false               # our extension of the proportional law (not with
-    integral_time_s = 0.2          # law = "accumulating")
+    law = "proportional"           # or "accumulating" (models.control); default: prototype.toml,
+                                   # but "proportional" where integral = true and no law is
+                                   # written (the integral term extends that law only)
+    integral = false               # our extension; with law = "accumulating" refused
+    integral_time_s = 0.2
     feedback_on_s = 0.0             # feedback switched on at this time (the fig12 disturbance)
     [plant]
     payload_mass_kg = 1.0
@@ -171,6 +173,8 @@ def scenario_from_dict(data: dict, where: str = "<dict>", p: Params | None = Non
         raise ScenarioError(f"{where}: 'name' = {name!r} must be a non-empty string of letters, "
                             f"digits, '_', '-' and '.', not starting with '.' (it names the "
                             f"run's folder)")
+    if values["integral"] and "law" not in (data.get("controller") or {}):
+        values["law"] = "proportional"  # the law the integral term extends, whatever the default
     family: tuple[float, ...] = ()
     if isinstance(values["k_i_n_per_mm"], tuple):
         family = values["k_i_n_per_mm"]
