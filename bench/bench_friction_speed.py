@@ -46,7 +46,8 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
         from cosim.inprocess import run_inprocess
         from cosim.scenario import load_scenario
 
-    sc = next(iter(load_scenario(name).variants()))
+    base = name.split("_k")[0]  # a variant: fig12_k10 is fig12 at k = 10 N/mm
+    sc = next(v for v in load_scenario(base).variants() if v.name in (name, base))
     walls, cpus, res = [], [], None
     for _ in range(repeat):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -85,35 +86,68 @@ def _standing(run: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
 
 
-def settings_table(repeat: int) -> None:
+#: the candidate solver settings of the bristle plant: (sub-step [ms], Newton relative
+#: tolerance); the sub-steps divide the scenarios' 10 ms communication step
+CANDIDATES = ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (2.5, 1e-4), (2.5, 1e-3), (5.0, 1e-3))
+#: the accuracy criteria (tests/test_plant_accuracy.py, issue 26) against the 0.25 ms run:
+#: standing force [%], rms internal-force difference [% of fig13b's standing force], pose
+#: [mm], [deg]; a setting is chosen only with MARGIN to spare on each
+CRITERIA = (2.0, 2.0, 0.05, 0.05)
+MARGIN = 0.8
+
+
+def settings_table(repeat: int) -> tuple[float, float] | None:
+    """Print the candidates' speed, solver work and accuracy; return the fastest setting
+    that holds every criterion with the margin (None if none does)."""
     from models.plant.params import load_plant_params
 
     ref = np.load(HERE.parents[1] / "tests" / "data" / "plant_reference.npz")
     pp = load_plant_params().replace("friction", formulation="bristle")
     scale = _standing(ref["fig13b_bristle_0.25ms"])
-    print("solver settings (in-process, against the 0.25 ms reference: the standing force F, "
+    print("solver settings (bristle, in-process, against the 0.25 ms reference: CPU real-time "
+          "factor, Newton iterations and Jacobian updates per sub-step, the standing force F, "
           "the rms internal-force difference in % of fig13b's standing force, the largest "
-          "pose difference; criteria 2 %, 2 %, 0.05 mm, 0.05 deg):")
-    for step_ms, tol in ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (4.0, 1e-5), (4.0, 1e-3),
-                         (10.0, 1e-3)):
+          f"pose difference; criteria {CRITERIA[0]:g} %, {CRITERIA[1]:g} %, {CRITERIA[2]:g} mm, "
+          f"{CRITERIA[3]:g} deg, chosen only within {MARGIN:g} of each):")
+    best = None
+    for step_ms, tol in CANDIDATES:
         p = pp.replace("solver", internal_step=step_ms * 1e-3, newton_relative_tolerance=tol)
-        cells = []
+        cells, holds, cpu = [], True, None
         for name in ("fig13b", "fig13c", "fig12_k10"):
+            steppers = []
             try:
-                rtf, res = _rtf_inprocess(name, repeat, plant_params=p)
+                _, res = _rtf_inprocess(name, repeat, plant_params=p, steppers=steppers)
             except Exception as exc:  # a setting may not run at all: say so
                 cells.append(f"{name} failed ({type(exc).__name__})")
+                holds = False
                 continue
+            n_sub = round(res["time"][-1] / (step_ms * 1e-3))
+            c = steppers[-1].solver_counters()
             run, fine = _grid(res), ref[f"{name}_bristle_0.25ms"]
             n = min(len(run), len(fine))
-            dev = 100 * (_standing(run) / _standing(fine) - 1)
+            standing = name != "fig12_k10"  # fig12 swings: its rms difference is the measure
+            dev = 100 * (_standing(run) / _standing(fine) - 1) if standing else 0.0
             df = np.linalg.norm(run[:n, 1:4] - fine[:n, 1:4], axis=1)
             rms = 100 * float(np.sqrt(np.mean(df ** 2))) / scale
             dpos = 1e3 * np.abs(run[:n, 4:7] - fine[:n, 4:7]).max()
             dang = math.degrees(np.abs(run[:n, 7:10] - fine[:n, 7:10]).max())
-            cells.append(f"{name} {rtf:4.1f}x F {dev:+5.2f} % rms {rms:4.2f} % pose "
-                         f"{dpos:.3f} mm {dang:.3f} deg")
-        print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells), flush=True)
+            holds &= all(x <= MARGIN * lim for x, lim in
+                         zip((abs(dev), rms, dpos, dang), CRITERIA, strict=True))
+            if name == "fig13c":
+                cpu = _rtf_inprocess.cpu
+            cells.append(f"{name} {_rtf_inprocess.cpu:4.1f}x N {c['newton'] / n_sub:.2f} J "
+                         f"{c['jacobians'] / n_sub:.2f}" + (f" F {dev:+5.2f} %" if standing else "")
+                         + f" rms {rms:4.2f} % pose {dpos:.3f} mm {dang:.3f} deg")
+        print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells)
+              + ("  holds" if holds else "  fails"), flush=True)
+        if holds and cpu is not None and (best is None or cpu > best[2]):
+            best = (step_ms, tol, cpu)
+    if best is None:
+        print("no candidate holds the criteria with the margin")
+        return None
+    print(f"chosen: {best[0]:g} ms, Newton {best[1]:g} (fig13c {best[2]:.1f}x by CPU time, "
+          "the fastest that holds the criteria with the margin)")
+    return best[:2]
 
 
 def main() -> int:

@@ -14,6 +14,7 @@ array([ 0.,  0., -1.])
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -65,9 +66,9 @@ def euler_rate_matrix(xi: float, eta: float, zeta: float) -> np.ndarray:
 
 def euler_from_rotation(r: np.ndarray) -> np.ndarray:
     """[xi, eta, zeta] of R = Rz Ry Rx, with |eta| < pi/2."""
-    eta = -np.arcsin(np.clip(r[2, 0], -1.0, 1.0))
-    xi = np.arctan2(r[2, 1], r[2, 2])
-    zeta = np.arctan2(r[1, 0], r[0, 0])
+    eta = -math.asin(min(max(float(r[2, 0]), -1.0), 1.0))
+    xi = math.atan2(r[2, 1], r[2, 2])
+    zeta = math.atan2(r[1, 0], r[0, 0])
     return np.array([xi, eta, zeta])
 
 

@@ -30,6 +30,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -194,14 +195,33 @@ def leg_points(p: Params, q) -> np.ndarray:
 
 
 def pose_from_points(p: Params, points: np.ndarray) -> np.ndarray:
-    """Least-squares rigid fit (Kabsch) of the plate to three input points: pose (6,)."""
-    a = frames(p.geometry).plate_local
-    ca, cp = a.mean(axis=0), points.mean(axis=0)
-    h = (a - ca).T @ (points - cp)
-    uu, _, vt = np.linalg.svd(h)
-    d = np.sign(np.linalg.det(vt.T @ uu.T))
-    r = vt.T @ np.diag([1.0, 1.0, d]) @ uu.T
+    """Least-squares rigid fit (Kabsch) of the plate to three input points: pose (6,).
+    (The plant's read-out of every communication step: written for small arrays.)"""
+    ca, a0 = _plate_centred(p.geometry)
+    cp = (points[0] + points[1] + points[2]) / 3.0
+    uu, _, vt = np.linalg.svd(a0.T @ (points - cp))
+    v = vt.T
+    if _det3(v) * _det3(uu) < 0.0:  # a reflection: flip the weakest axis
+        v = v * _FLIP
+    r = v @ uu.T
     return np.concatenate([cp - r @ ca, euler_from_rotation(r)])
+
+
+_FLIP = np.array([1.0, 1.0, -1.0])
+
+
+@lru_cache(maxsize=16)
+def _plate_centred(g) -> tuple[np.ndarray, np.ndarray]:
+    """The plate's input points' centroid (3,) and the points about it (3, 3), plate frame."""
+    a = frames(g).plate_local
+    ca = a.mean(axis=0)
+    return ca, a - ca
+
+
+def _det3(m: np.ndarray) -> float:
+    return float(m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+                 - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+                 + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
 
 
 def loop_residual(p: Params, pose, q) -> np.ndarray:

@@ -23,10 +23,11 @@ from .scenario import Scenario, quintic
 
 def run_inprocess(sc: Scenario, internal_step: float | None = None,
                   plant_params: PlantParams | None = None,
-                  params: Params | None = None) -> np.ndarray:
+                  params: Params | None = None, steppers: list | None = None) -> np.ndarray:
     """Series with the plant columns of :data:`cosim.engine.run.RECORD` (no controller columns);
     ``internal_step`` [s] overrides the plant's, ``plant_params`` the whole of plant.toml,
-    ``params`` the whole of prototype.toml (plant and control law alike)."""
+    ``params`` the whole of prototype.toml (plant and control law alike); ``steppers``
+    receives the plant (for its solver counters)."""
     if sc.coupling != "gauss-seidel" or sc.integral:
         raise ValueError("the in-process reference mirrors Gauss-Seidel, proportional runs only")
     p = load_params() if params is None else params
@@ -36,6 +37,8 @@ def run_inprocess(sc: Scenario, internal_step: float | None = None,
     st = PlantStepper(p, pp, redundant=sc.redundant, pose=np.array(sc.start),
                       payload_mass=sc.payload_mass_kg, gravity=sc.gravity,
                       internal_step=internal_step)
+    if steppers is not None:
+        steppers.append(st)
     if not sc.sensor_noise:
         raise ValueError("set sensor noise in plant.toml; the in-process run uses the files")
     traj = quintic(sc.start, sc.target, sc.move_time_s)

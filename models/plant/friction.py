@@ -156,7 +156,7 @@ NUMPY, SYMBOLIC = _Numpy(), _Symbolic()
 
 def _round_abs(x, e: float, m):
     """|x| with its kink rounded: sqrt(x^2 + e^2) - e."""
-    return m.sqrt(x * x + e * e) - e
+    return m.sqrt(x ** 2 + e * e) - e
 
 
 def _blend(push, tau, forward: float, backward: float, m):
@@ -177,18 +177,22 @@ def level(w, z, tau, fr: Friction, m=NUMPY):
     [rad] and gear torque on the link ``tau`` [N m]: from the static level at rest to the
     kinetic one over the Stribeck velocity,
     F = F_k + (F_s - F_k) d, d = exp(-|w| / w_s), each level's lambda blended forward and
-    backward by one t = tanh(tau_g sigma_0 z / TORQUE_BLEND). Written with each of |tau_g|,
-    t and d once: Exudyn evaluates a symbolic tree node by node, a repeated subexpression
-    as often as it appears (and the Jacobian by finite differences of the whole tree)."""
+    backward by one t = tanh(tau_g sigma_0 z / TORQUE_BLEND).
+
+    Written for Exudyn's symbolic trees, which evaluate node by node, a repeated
+    subexpression as often as it appears, and the Jacobian by finite differences of the
+    whole tree (15 evaluations per friction object): |tau_g| and t once, the gear torque
+    (the largest subtree) twice, the constants folded.
+    """
     lam_f, lam_b = fr.load_factors()
     lam_fs, lam_bs = fr.load_factors(static=True)
-    t = m.tanh(tau * (fr.bristle_stiffness * z) / TORQUE_BLEND)
-    d = m.exp(-_round_abs(w, SPEED_ROUNDING, m) / fr.stribeck_velocity)
+    t = m.tanh(tau * z * (fr.bristle_stiffness / TORQUE_BLEND))
+    d = m.exp(_round_abs(w, SPEED_ROUNDING, m) * (-1.0 / fr.stribeck_velocity))
     mean, half = 0.5 * (lam_f + lam_b), 0.5 * (lam_f - lam_b)
     mean_s, half_s = 0.5 * (lam_fs + lam_bs), 0.5 * (lam_fs - lam_bs)
-    lam = mean + half * t + d * ((mean_s - mean) + (half_s - half) * t)
-    lev = fr.coulomb * (1.0 + (fr.static_ratio - 1.0) * d) + lam * _round_abs(
-        tau, TORQUE_ROUNDING, m)
+    lam = (mean + d * (mean_s - mean)) + t * (half + d * (half_s - half))
+    lev = (fr.coulomb + fr.coulomb * (fr.static_ratio - 1.0) * d
+           + lam * _round_abs(tau, TORQUE_ROUNDING, m))
     return m.maximum(lev, LEVEL_FLOOR)
 
 
@@ -202,14 +206,15 @@ def friction_torque(w, z, tau, fr: Friction, m=NUMPY):
     lowering 0.6 N m at 1 rad/s). A sliding gearhead (x = sign w) has exactly its level."""
     x = fr.bristle_stiffness * z / level(w, z, tau, fr, m)
     rate = w - _round_abs(w, SPEED_ROUNDING, m) * x
-    fade = m.exp(-(w / fr.stribeck_velocity) ** 2)
+    fade = m.exp(w ** 2 * (-1.0 / fr.stribeck_velocity ** 2))
     return -(fr.bristle_stiffness * z + fr.bristle_damping * fade * rate + fr.viscous * w)
 
 
 def bristle_residual(w, z, z_t, tau, fr: Friction, m=NUMPY):
     """The bristle's law as a residual (0 on the solution): w - z_t - sigma_0 |w| z / F."""
     x = fr.bristle_stiffness * z / level(w, z, tau, fr, m)
-    return BRISTLE_SCALE * (w - z_t - _round_abs(w, SPEED_ROUNDING, m) * x)
+    r = w - z_t - _round_abs(w, SPEED_ROUNDING, m) * x
+    return r if BRISTLE_SCALE == 1.0 else BRISTLE_SCALE * r
 
 
 #: symbolic friction functions by their constants, shared by every plant of the process
@@ -251,8 +256,9 @@ def add_gear_friction(mbs, pp: PlantParams, nRotor: int, nLink: int, link_coordi
             q.SetVector([0.0] * n)
             q_t.SetVector([0.0] * n)
             w, z, z_t = q_t[0], q[n - 1], q_t[n - 1]
-            tau = -gear_force(q[i] - q[0], q_t[i] - w, d.gear_stiffness, d.gear_damping, half,
-                              clip=symbolic_clip)
+            # the gear torque on the link, -F(link - rotor) = F(rotor - link) (the law is odd)
+            tau = gear_force(q[0] - q[i], w - q_t[i], d.gear_stiffness, d.gear_damping, half,
+                             clip=symbolic_clip)
             zero = exu.symbolic.Real(0.0)
             return ([friction_torque(w, z, tau, fr, SYMBOLIC)] + [zero] * (n - 2)
                     + [bristle_residual(w, z, z_t, tau, fr, SYMBOLIC)])

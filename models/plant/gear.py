@@ -30,4 +30,5 @@ def gear_force(u, v, k: float, d: float, half: float, clip=np.clip):
 
 
 def dead_zone_force(u, v, k, d, half, clip):
-    return GAP_STIFFNESS_FRACTION * k * u + k * (u - clip(u, -half, half)) + d * v
+    # k_r u + k (u - clip(u)) written with u twice (a symbolic tree evaluates each reference)
+    return (1.0 + GAP_STIFFNESS_FRACTION) * k * u - k * clip(u, -half, half) + d * v

@@ -91,6 +91,14 @@ class SignalChain:
         alpha = 1.0 if tau <= 0.0 else -np.expm1(-dt / tau)
         self.state += alpha * (np.asarray(value) - self.state)
 
+    def filter_many(self, values: np.ndarray, dts: np.ndarray) -> None:
+        """:meth:`filter` over the rows of ``values`` (n, 3), each for its ``dts`` (n,) [s]."""
+        tau = self.sig.filter_time_constant
+        alphas = np.ones(len(dts)) if tau <= 0.0 else -np.expm1(-np.asarray(dts) / tau)
+        state = self.state
+        for alpha, value in zip(alphas, values, strict=True):
+            state += alpha * (value - state)
+
     def sample(self) -> np.ndarray:
         out = self.state + self.sig.noise_std * self.rng.standard_normal(3)
         q = self.sig.quantisation

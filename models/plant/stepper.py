@@ -48,7 +48,7 @@ SETTLE_LIMIT = np.radians(5.0)
 
 _OUT = exu.OutputVariableType
 #: sensor rows kept before the storage is emptied (read after every communication step)
-_MAX_SENSOR_ROWS = 2000
+_MAX_SENSOR_ROWS = 200
 #: a failing communication step is redone with its sub-steps halved up to this many times
 RETRIES = 3
 
@@ -105,9 +105,11 @@ class PlantStepper:
         self.mbs.Assemble()
         self.time = 0.0
         self._h = self.dt  # the sub-step of the current communication step
-        drv = np.array(self.h.driven)
+        drv = np.array(self.h.driven, dtype=int)
         # the servos' rotors: the first len(driven) gearheads
         self._driven, self._i_rotor = drv, self.h.i_rotor[:len(drv)]
+        # the servo set-points in the model (the builder's: the start angles)
+        self._setpoints = self.h.q0[drv] - self.h.offsets[drv]
         self._i_link = self.h.i_link
         self._tmax = motor_torque_limit(self.p, self.pp)
         self.friction = GearFriction(self.mbs, self.h, self.pp)
@@ -115,7 +117,7 @@ class PlantStepper:
         self.settled = self._settle()
         self.targets = self.h.q0.copy()
         self._applied = self.h.q0[drv] - self.h.offsets[drv]  # servo set-points the step saw
-        self._wrench = np.zeros(6)
+        self._wrench = np.zeros(6)  # the builder's loads
         self.calibration = calibration_matrix(self.p, self.pp)
         self.signal = SignalChain(self.pp.signal, np.zeros(3))
         self._pending = None  # (reading, dt) of the last sub-step's end: filtered next
@@ -171,7 +173,18 @@ class PlantStepper:
         self.ss = ss
         self._new_solver()
 
+    def solver_counters(self) -> dict:
+        """Exudyn's counters since the plant was built: sub-steps, Newton iterations,
+        Jacobian updates (over every solver a restore started), for benchmarks."""
+        it = self.solver.it
+        now = {"newton": it.newtonStepsCount, "jacobians": it.newtonJacobiCount}
+        return {k: self._retired.get(k, 0) + v for k, v in now.items()}
+
     def _new_solver(self) -> None:
+        if getattr(self, "solver", None) is not None:
+            self._retired = self.solver_counters()
+        else:
+            self._retired = {}
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.solver.InitializeSolver(self.mbs, self.ss)
         it = self.solver.it
@@ -186,21 +199,25 @@ class PlantStepper:
     def set_targets(self, q_target) -> None:
         """Nine joint targets [rad] (the swing targets are ignored when non-redundant)."""
         q = np.asarray(q_target, dtype=float)
-        if q.shape != (9,) or not np.all(np.isfinite(q)):
+        if q.shape != (9,) or not np.isfinite(q).all():
             raise ValueError(f"joint targets must be 9 finite angles [rad], got {q!r}")
         self.targets = q.copy()
-        for s, k in enumerate(self.h.driven):
-            self.mbs.SetObjectParameter(self.h.oServos[s], "offset",
-                                        float(q[k] - self.h.offsets[k]))
+        drv = self._driven
+        setpoints = q[drv] - self.h.offsets[drv]
+        # only the servos whose set-point moved (each call is a Python-to-C++ round trip)
+        for s in np.flatnonzero(setpoints != self._setpoints):
+            self.mbs.SetObjectParameter(self.h.oServos[s], "offset", float(setpoints[s]))
+        self._setpoints = setpoints
 
     def set_external_wrench(self, wrench) -> None:
         """Force [N] and torque [N m] (6,) on the end effector (hub centre), world axes."""
         w = np.asarray(wrench, dtype=float)
-        if w.shape != (6,) or not np.all(np.isfinite(w)):
+        if w.shape != (6,) or not np.isfinite(w).all():
             raise ValueError(f"external wrench must be 6 finite numbers [fx fy fz tx ty tz], "
                              f"got {w!r}")
-        set_external_wrench(self.mbs, self.h, w)
-        self._wrench = w.copy()
+        if not np.array_equal(w, self._wrench):  # the loads keep the last one set
+            set_external_wrench(self.mbs, self.h, w)
+            self._wrench = w.copy()
 
     # --- stepping -----------------------------------------------------------------------
     def substeps(self, dt: float) -> tuple[int, float]:
@@ -266,7 +283,7 @@ class PlantStepper:
             it.startTime, it.endTime = t0, t1
             if not self.solver.SolveSteps(self.mbs, self.ss):
                 return False
-        if not np.all(np.isfinite(self.mbs.systemData.GetODE2Coordinates())):
+        if not np.isfinite(self.mbs.systemData.GetODE2Coordinates()).all():
             return False
         self._filter_records(t0)
         return True
@@ -298,18 +315,24 @@ class PlantStepper:
         rows = [self.mbs.GetSensorStoredData(s) for s in self._sensors]
         t = rows[0][:, 0]
         sel = self._rows_seen + np.flatnonzero(t[self._rows_seen:] > t0 + 1e-12)
-        sel = sel[np.r_[np.diff(t[sel]) > 1e-12, True]]  # one row per time (the last)
+        if len(sel) > 1:  # one row per time (the last)
+            sel = sel[np.append(np.diff(t[sel]) > 1e-12, True)]
         self._rows_seen = len(t)
         if self.h.plate.kind == "fe":  # gauge bridges (or extensions) from the modal coordinates
             raw = rows[0][sel, 1:] @ self.h.plate.signal_matrix().T
         else:  # flexure extensions from their lengths
-            raw = np.column_stack([r[sel, 1] for r in rows]) - self.h.plate.length0
+            raw = np.stack([r[sel, 1] for r in rows], axis=1) - self.h.plate.length0
         readings = raw @ self.calibration.T
-        t_prev = t0
-        for reading, tk in zip(readings, t[sel], strict=True):
-            if self._pending is not None:
-                self.signal.filter(*self._pending)
-            self._pending, t_prev = (reading, tk - t_prev), tk
+        if len(sel) > 0:
+            # each reading waits for the next one: the filter runs over the pending reading
+            # and all but the newest, which becomes the pending one
+            dts = np.diff(t[sel], prepend=t0)
+            if self._pending is None:
+                self.signal.filter_many(readings[:-1], dts[:-1])
+            else:
+                self.signal.filter_many(np.vstack([self._pending[0], readings[:-1]]),
+                                        np.append(self._pending[1], dts[:-1]))
+            self._pending = (readings[-1], dts[-1])
         if len(t) > _MAX_SENSOR_ROWS:
             self.solver.InitializeSolverOutput(self.mbs, self.ss)
             self._rows_seen = 0
@@ -388,8 +411,14 @@ class PlantStepper:
         return ro.encoder_angles(self.mbs, self.h)
 
     def joint_torques(self) -> np.ndarray:
-        """Gear torque on each link (9,) [N m]; 0 where a hinge has no gearhead."""
-        return ro.joint_torques(self.mbs, self.h)
+        """Gear torque on each link (9,) [N m]; 0 where a hinge has no gearhead (the gear
+        connectors' law on the coordinates: equal to their outputs,
+        :func:`models.plant.readouts.joint_torques`, without a call per connector)."""
+        sd = self.mbs.systemData
+        out = np.zeros(9)
+        out[list(self.h.geared)] = self.friction.gear_torques(
+            np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t()))
+        return out
 
     def motor_torques(self) -> np.ndarray:
         """Servo (motor) torque on each rotor (9,) [N m], referred to the output; 0 where no
