@@ -111,7 +111,8 @@ def settings_table(repeat: int) -> tuple[float, float] | None:
           f"{CRITERIA[3]:g} deg, chosen only within {MARGIN:g} of each):")
     best = None
     for step_ms, tol in CANDIDATES:
-        p = pp.replace("solver", internal_step=step_ms * 1e-3, newton_relative_tolerance=tol)
+        p = pp.replace("solver", internal_step=step_ms * 1e-3,
+                       bristle_newton_relative_tolerance=tol)
         cells, holds, cpu = [], True, None
         for name in ("fig13b", "fig13c", "fig12_k10"):
             steppers = []

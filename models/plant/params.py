@@ -143,7 +143,14 @@ class Stops:
 class Solver:
     internal_step: float  # [s]
     spectral_radius: float
-    newton_relative_tolerance: float
+    newton_relative_tolerance: float  # the stick-slip formulation's and the frictionless plant's
+    bristle_newton_relative_tolerance: float  # the bristle formulation's
+
+    def newton_tolerance(self, friction: Friction) -> float:
+        """The Newton relative tolerance of a plant with this gear friction."""
+        if friction.in_solver and friction.active:
+            return self.bristle_newton_relative_tolerance
+        return self.newton_relative_tolerance
 
 
 @dataclass(frozen=True)
@@ -222,6 +229,8 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("internal_step_ms", "internal_step", _MS, 0.01, 20.0),
         _n("spectral_radius", "spectral_radius", 1.0, 0.0, 1.0),
         _n("newton_relative_tolerance", "newton_relative_tolerance", 1.0, 1e-14, 1e-2),
+        _n("bristle_newton_relative_tolerance", "bristle_newton_relative_tolerance", 1.0, 1e-14,
+           1e-2),
     ]),
 }
 

@@ -64,7 +64,7 @@ def implicit_settings(pp: PlantParams, dt: float) -> exu.SimulationSettings:
     ti.endTime, ti.numberOfSteps = dt, 1
     ti.generalizedAlpha.spectralRadius = pp.solver.spectral_radius
     ti.newton.useModifiedNewton = True
-    ti.newton.relativeTolerance = pp.solver.newton_relative_tolerance
+    ti.newton.relativeTolerance = pp.solver.newton_tolerance(pp.friction)
     ti.verboseMode, ti.adaptiveStep = 0, False
     if not pp.friction.in_solver:
         configure_friction(ss)
