@@ -7,9 +7,13 @@ a test).
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 
-* fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), and the FMU
-  overhead over in-process, for each formulation, and the bristle one's speed-up over the
-  stick-slip one (the default);
+* fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), the FMU
+  overhead over in-process and the master's own coupling share of the wall time, for each
+  formulation, and the bristle one's speed-up over the stick-slip one (the default); then
+  what limits the speed: the same mechanism without friction, and the bristle plant at a
+  5 ms sub-step (which fails the accuracy criteria, see --settings); and issue 26's speed
+  criteria (>= 12x real time through the FMUs, >= 3.5x the stick-slip plant, FMU overhead
+  <= 10 %) with holds / fails;
 * with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
   that version's plant, in a child process, measured in this run, and the speed-up;
@@ -65,14 +69,26 @@ def _rtf_fmus(name: str, repeat: int, plant: dict | None = None) -> float:
 
     sc = load_scenario(name)
     fmus = ensure_fmus()
-    walls = []
+    walls, coupling = [], []
     for _ in range(repeat):
         comps, cons, inputs = system(sc, fmus, parameters={"plant": plant or {}})
         m = Master(comps, cons, coupling=sc.coupling)
         t0 = time.perf_counter()
         m.run(sc.end_time_s, inputs, RECORD, progress=False)
         walls.append(time.perf_counter() - t0)
+        # the master's own share: set/get, recording, outside the FMUs' doStep and their
+        # instantiation and initialization ("setup")
+        tm = m.timing
+        steps = sum(tm[c.name] for c in comps)
+        coupling.append((tm["total"] - tm["setup"] - steps, tm["setup"], tm["total"]))
+    _rtf_fmus.coupling = statistics.median(c / t for c, _, t in coupling)
+    _rtf_fmus.setup = statistics.median(s / t for _, s, t in coupling)
     return sc.end_time_s / statistics.median(walls)
+
+
+#: the plant FMU's parameters that make its gear trains ideal (PlantParams.without_friction)
+FRICTIONLESS_FMU = {"forward_efficiency": 1.0, "backward_efficiency": 1.0,
+                    "coulomb_friction_nm": 0.0, "viscous_friction_nms_per_rad": 0.0}
 
 
 def _grid(res) -> np.ndarray:
@@ -170,22 +186,41 @@ def main() -> int:
     load = os.getloadavg()
     print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
           f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
-    from models.plant.params import FORMULATIONS, load_plant_params
+    from models.plant.params import load_plant_params
 
+    base = load_plant_params()
+    bristle = base.replace("friction", formulation="bristle")
+    # (label, in-process plant parameters, the plant FMU's parameters); the last two: what
+    # limits the speed, the mechanism without friction and the bristle plant at a 5 ms step
+    # (which fails the accuracy criteria: --settings)
+    configs = [
+        ("stick-slip", base.replace("friction", formulation="stick-slip"),
+         {"friction_in_solver": False}),
+        ("bristle", bristle, {"friction_in_solver": True}),
+        ("frictionless", base.without_friction(), FRICTIONLESS_FMU),
+        ("bristle 5ms", bristle.replace("solver", internal_step=5e-3),
+         {"friction_in_solver": True, "internal_step_ms": 5.0}),
+    ]
     speeds = {}
-    for form in FORMULATIONS:
-        pp = load_plant_params().replace("friction", formulation=form)
+    for label, pp, fmu in configs:
         rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_params=pp)
         cpu_in = _rtf_inprocess.cpu
-        rtf_fmu = _rtf_fmus("fig13c", args.repeat, {"friction_in_solver": form == "bristle"})
-        speeds[form] = rtf_in, cpu_in, rtf_fmu
-        print(f"{form:10s} fig13c in-process:       {rtf_in:5.1f}x real time "
-              f"({cpu_in:.1f}x by CPU time)")
-        print(f"{form:10s} fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
-              f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)", flush=True)
+        rtf_fmu = _rtf_fmus("fig13c", args.repeat, fmu)
+        speeds[label] = rtf_in, cpu_in, rtf_fmu
+        sv = pp.solver
+        print(f"{label:12s} ({sv.internal_step * 1e3:g} ms, Newton "
+              f"{sv.newton_tolerance(pp.friction):g}) fig13c in-process: {rtf_in:5.1f}x real "
+              f"time ({cpu_in:.1f}x by CPU time); through the FMUs: {rtf_fmu:5.1f}x (FMU "
+              f"overhead {100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process, the master's "
+              f"coupling {100 * _rtf_fmus.coupling:.1f} % of the wall time, instantiation "
+              f"and initialization {100 * _rtf_fmus.setup:.1f} %)", flush=True)
     (a, ca, fa), (b, cb, fb) = speeds["stick-slip"], speeds["bristle"]
     print(f"bristle over stick-slip: {b / a:.2f}x in-process ({cb / ca:.2f}x by CPU time: "
           f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs")
+    print(f"issue 26's speed criteria, bristle through the FMUs: >= 12x real time: "
+          f"{fb:.1f}x {'holds' if fb >= 12 else 'fails'}; >= 3.5x the stick-slip plant: "
+          f"{fb / fa:.2f}x {'holds' if fb / fa >= 3.5 else 'fails'}; FMU overhead <= 10 %: "
+          f"{100 * (b / fb - 1):+.1f} % {'holds' if b / fb - 1 <= 0.10 else 'fails'}")
     rtf_in, cpu_in = speeds[load_plant_params().friction.formulation][:2]
     if args.baseline is not None:
         env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
@@ -194,11 +229,13 @@ def main() -> int:
                              capture_output=True, text=True, check=True)
         child = json.loads(out.stdout.strip().splitlines()[-1])
         base = child["rtf"]
-        print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]}: "
-              f"{base:5.1f}x real time ({child['cpu']:.1f}x by CPU time); this plant "
-              f"(its default formulation) "
-              f"{rtf_in / base:.2f}x faster ({cpu_in / child['cpu']:.2f}x by CPU time: the "
-              f"figure to trust on a shared machine)")
+        print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]} (its "
+              f"default formulation): {base:5.1f}x real time ({child['cpu']:.1f}x by CPU "
+              f"time); against it this plant's default "
+              f"{rtf_in / base:.2f}x ({cpu_in / child['cpu']:.2f}x by CPU time: the figure to "
+              f"trust on a shared machine), its bristle formulation "
+              f"{speeds['bristle'][0] / base:.2f}x ({speeds['bristle'][1] / child['cpu']:.2f}x "
+              f"by CPU time; issue 26: >= 3.5x)")
     if args.settings:
         settings_table(args.repeat)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")

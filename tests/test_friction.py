@@ -143,3 +143,23 @@ def test_the_bristle_parameters_do_not_touch_the_stick_slip_formulation():
                                             load=lambda t: -0.3 * min(t / 0.1, 1.0))
             for pp in (PP, other)]
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_each_formulation_runs_at_its_own_newton_tolerance():
+    """plant.toml [solver]: the bristle formulation's Newton tolerance
+    (bristle_newton_relative_tolerance, chosen by bench/bench_friction_speed.py --settings)
+    is the bristle plant's; the stick-slip drive runs bit for bit the same with another."""
+    from models.plant.stepper import implicit_settings
+
+    sv = PP.solver
+    bristle = PP.replace("friction", formulation="bristle")
+    assert implicit_settings(bristle, sv.internal_step).timeIntegration.newton \
+        .relativeTolerance == sv.bristle_newton_relative_tolerance
+    assert implicit_settings(PP.replace("friction", formulation="stick-slip"), sv.internal_step) \
+        .timeIntegration.newton.relativeTolerance == sv.newton_relative_tolerance
+    other = PP.replace("friction", formulation="stick-slip").replace(
+        "solver", bristle_newton_relative_tolerance=1e-3)
+    runs = [DriveBench(plant_params=pp).run(0.3, target=lambda t: 0.5 * t,
+                                            load=lambda t: -0.3 * min(t / 0.1, 1.0))
+            for pp in (PP.replace("friction", formulation="stick-slip"), other)]
+    assert np.array_equal(runs[0], runs[1])
