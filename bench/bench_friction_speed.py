@@ -42,7 +42,8 @@ import numpy as np
 HERE = Path(__file__).resolve()
 
 
-def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
+def _rtf_inprocess(name: str, repeat: int, plant_step_ms: float | None = None,
+                   **kw) -> tuple[float, np.ndarray]:
     try:
         from cosim.engine.inprocess import run_inprocess
         from cosim.engine.scenario import load_scenario
@@ -52,6 +53,10 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
 
     base = name.split("_k")[0]  # a variant: fig12_k10 is fig12 at k = 10 N/mm
     sc = next(v for v in load_scenario(base).variants() if v.name in (name, base))
+    if plant_step_ms is not None:  # the communication step (one solver call each)
+        from dataclasses import replace
+
+        sc = replace(sc, plant_step_ms=plant_step_ms)
     walls, cpus, res = [], [], None
     for _ in range(repeat):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -62,12 +67,17 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
     return sc.end_time_s / statistics.median(walls), res
 
 
-def _rtf_fmus(name: str, repeat: int, plant: dict | None = None) -> float:
+def _rtf_fmus(name: str, repeat: int, plant: dict | None = None,
+              plant_step_ms: float | None = None) -> float:
     from cosim.engine.master import Master
     from cosim.engine.run import RECORD, ensure_fmus, system
     from cosim.engine.scenario import load_scenario
 
     sc = load_scenario(name)
+    if plant_step_ms is not None:
+        from dataclasses import replace
+
+        sc = replace(sc, plant_step_ms=plant_step_ms)
     fmus = ensure_fmus()
     walls, coupling = [], []
     for _ in range(repeat):
@@ -190,25 +200,28 @@ def main() -> int:
 
     base = load_plant_params()
     bristle = base.replace("friction", formulation="bristle")
-    # (label, in-process plant parameters, the plant FMU's parameters); the last two: what
-    # limits the speed, the mechanism without friction and the bristle plant at a 5 ms step
-    # (which fails the accuracy criteria: --settings)
+    # (label, in-process plant parameters, the plant FMU's parameters, the communication
+    # step [ms] or None: the scenario's 10 ms); after the two formulations, what limits the
+    # speed: the mechanism without friction, the bristle plant at a 5 ms sub-step (which
+    # fails the accuracy criteria: --settings), and with one solver call per 20 ms
+    # controller sample (the scenarios step the plant every 10 ms)
     configs = [
         ("stick-slip", base.replace("friction", formulation="stick-slip"),
-         {"friction_in_solver": False}),
-        ("bristle", bristle, {"friction_in_solver": True}),
-        ("frictionless", base.without_friction(), FRICTIONLESS_FMU),
+         {"friction_in_solver": False}, None),
+        ("bristle", bristle, {"friction_in_solver": True}, None),
+        ("frictionless", base.without_friction(), FRICTIONLESS_FMU, None),
         ("bristle 5ms", bristle.replace("solver", internal_step=5e-3),
-         {"friction_in_solver": True, "internal_step_ms": 5.0}),
+         {"friction_in_solver": True, "internal_step_ms": 5.0}, None),
+        ("bristle 20ms", bristle, {"friction_in_solver": True}, 20.0),
     ]
     speeds = {}
-    for label, pp, fmu in configs:
-        rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_params=pp)
+    for label, pp, fmu, comm in configs:
+        rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_step_ms=comm, plant_params=pp)
         cpu_in = _rtf_inprocess.cpu
-        rtf_fmu = _rtf_fmus("fig13c", args.repeat, fmu)
+        rtf_fmu = _rtf_fmus("fig13c", args.repeat, fmu, plant_step_ms=comm)
         speeds[label] = rtf_in, cpu_in, rtf_fmu
         sv = pp.solver
-        print(f"{label:12s} ({sv.internal_step * 1e3:g} ms, Newton "
+        print(f"{label:12s} ({sv.internal_step * 1e3:g} ms in {comm or 10:g} ms calls, Newton "
               f"{sv.newton_tolerance(pp.friction):g}) fig13c in-process: {rtf_in:5.1f}x real "
               f"time ({cpu_in:.1f}x by CPU time); through the FMUs: {rtf_fmu:5.1f}x (FMU "
               f"overhead {100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process, the master's "
