@@ -79,13 +79,14 @@ def _rtf_fmus(name: str, repeat: int, plant: dict | None = None,
 
         sc = replace(sc, plant_step_ms=plant_step_ms)
     fmus = ensure_fmus()
-    walls, coupling = [], []
+    walls, cpus, coupling = [], [], []
     for _ in range(repeat):
         comps, cons, inputs = system(sc, fmus, parameters={"plant": plant or {}})
         m = Master(comps, cons, coupling=sc.coupling)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()  # the FMUs run in this process
         m.run(sc.end_time_s, inputs, RECORD, progress=False)
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
         # the master's own share: set/get, recording, outside the FMUs' doStep and their
         # instantiation and initialization ("setup")
         tm = m.timing
@@ -93,7 +94,16 @@ def _rtf_fmus(name: str, repeat: int, plant: dict | None = None,
         coupling.append((tm["total"] - tm["setup"] - steps, tm["setup"], tm["total"]))
     _rtf_fmus.coupling = statistics.median(c / t for c, _, t in coupling)
     _rtf_fmus.setup = statistics.median(s / t for _, s, t in coupling)
+    _rtf_fmus.cpu = sc.end_time_s / statistics.median(cpus)
     return sc.end_time_s / statistics.median(walls)
+
+
+def _baseline(checkout: Path) -> dict:
+    """fig13c in-process once with the plant of another checkout, in a child process."""
+    env = {**os.environ, "PYTHONPATH": str(checkout.resolve())}
+    out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat", "1"],
+                         env=env, cwd=checkout, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 #: the plant FMU's parameters that make its gear trains ideal (PlantParams.without_friction)
@@ -214,40 +224,48 @@ def main() -> int:
          {"friction_in_solver": True, "internal_step_ms": 5.0}, None),
         ("bristle 20ms", bristle, {"friction_in_solver": True}, 20.0),
     ]
+    # round robin over the configurations, one run each per round, so that a load that
+    # changes during the benchmark falls on all of them alike
+    runs = {label: [] for label, *_ in configs}
+    children = []
+    for _ in range(args.repeat):
+        if args.baseline is not None:
+            children.append(_baseline(args.baseline))
+        for label, pp, fmu, comm in configs:
+            rtf_in, _ = _rtf_inprocess("fig13c", 1, plant_step_ms=comm, plant_params=pp)
+            rtf_fmu = _rtf_fmus("fig13c", 1, fmu, plant_step_ms=comm)
+            runs[label].append((rtf_in, _rtf_inprocess.cpu, rtf_fmu, _rtf_fmus.cpu,
+                                _rtf_fmus.coupling, _rtf_fmus.setup))
     speeds = {}
-    for label, pp, fmu, comm in configs:
-        rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_step_ms=comm, plant_params=pp)
-        cpu_in = _rtf_inprocess.cpu
-        rtf_fmu = _rtf_fmus("fig13c", args.repeat, fmu, plant_step_ms=comm)
-        speeds[label] = rtf_in, cpu_in, rtf_fmu
+    for label, pp, _, comm in configs:
+        rtf_in, cpu_in, rtf_fmu, cpu_fmu, coupling, setup = (
+            statistics.median(col) for col in zip(*runs[label], strict=True))
+        speeds[label] = rtf_in, cpu_in, rtf_fmu, cpu_fmu
         sv = pp.solver
         print(f"{label:12s} ({sv.internal_step * 1e3:g} ms in {comm or 10:g} ms calls, Newton "
               f"{sv.newton_tolerance(pp.friction):g}) fig13c in-process: {rtf_in:5.1f}x real "
-              f"time ({cpu_in:.1f}x by CPU time); through the FMUs: {rtf_fmu:5.1f}x (FMU "
-              f"overhead {100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process, the master's "
-              f"coupling {100 * _rtf_fmus.coupling:.1f} % of the wall time, instantiation "
-              f"and initialization {100 * _rtf_fmus.setup:.1f} %)", flush=True)
-    (a, ca, fa), (b, cb, fb) = speeds["stick-slip"], speeds["bristle"]
+              f"time ({cpu_in:.1f}x by CPU time); through the FMUs: {rtf_fmu:5.1f}x "
+              f"({cpu_fmu:.1f}x by CPU time; FMU overhead {100 * (cpu_in / cpu_fmu - 1):+.1f} % "
+              f"over in-process by CPU time, the master's coupling {100 * coupling:.1f} % of the "
+              f"wall time, instantiation and initialization {100 * setup:.1f} %)", flush=True)
+    (a, ca, fa, cfa), (b, cb, fb, cfb) = speeds["stick-slip"], speeds["bristle"]
     print(f"bristle over stick-slip: {b / a:.2f}x in-process ({cb / ca:.2f}x by CPU time: "
-          f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs")
-    print(f"issue 26's speed criteria, bristle through the FMUs: >= 12x real time: "
-          f"{fb:.1f}x {'holds' if fb >= 12 else 'fails'}; >= 3.5x the stick-slip plant: "
-          f"{fb / fa:.2f}x {'holds' if fb / fa >= 3.5 else 'fails'}; FMU overhead <= 10 %: "
-          f"{100 * (b / fb - 1):+.1f} % {'holds' if b / fb - 1 <= 0.10 else 'fails'}")
+          f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs "
+          f"({cfb / cfa:.2f}x by CPU time)")
+    print(f"issue 26's speed criteria, bristle through the FMUs (by CPU time): >= 12x real "
+          f"time: {cfb:.1f}x {'holds' if cfb >= 12 else 'fails'}; >= 3.5x the stick-slip "
+          f"plant: {cfb / cfa:.2f}x {'holds' if cfb / cfa >= 3.5 else 'fails'}; FMU overhead "
+          f"<= 10 %: {100 * (cb / cfb - 1):+.1f} % {'holds' if cb / cfb - 1 <= 0.10 else 'fails'}")
     rtf_in, cpu_in = speeds[load_plant_params().friction.formulation][:2]
-    if args.baseline is not None:
-        env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
-        out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat",
-                              str(args.repeat)], env=env, cwd=args.baseline,
-                             capture_output=True, text=True, check=True)
-        child = json.loads(out.stdout.strip().splitlines()[-1])
-        base = child["rtf"]
-        print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]} (its "
-              f"default formulation): {base:5.1f}x real time ({child['cpu']:.1f}x by CPU "
-              f"time); against it this plant's default "
-              f"{rtf_in / base:.2f}x ({cpu_in / child['cpu']:.2f}x by CPU time: the figure to "
+    if children:
+        base = statistics.median(c["rtf"] for c in children)
+        base_cpu = statistics.median(c["cpu"] for c in children)
+        print(f"fig13c in-process, the plant of {Path(children[0]['models']).parents[1]} (its "
+              f"default formulation, a child process in each round): {base:5.1f}x real time "
+              f"({base_cpu:.1f}x by CPU time); against it this plant's default "
+              f"{rtf_in / base:.2f}x ({cpu_in / base_cpu:.2f}x by CPU time: the figure to "
               f"trust on a shared machine), its bristle formulation "
-              f"{speeds['bristle'][0] / base:.2f}x ({speeds['bristle'][1] / child['cpu']:.2f}x "
+              f"{speeds['bristle'][0] / base:.2f}x ({speeds['bristle'][1] / base_cpu:.2f}x "
               f"by CPU time; issue 26: >= 3.5x)")
     if args.settings:
         settings_table(args.repeat)

@@ -315,8 +315,10 @@ class PlantStepper:
         rows = [self.mbs.GetSensorStoredData(s) for s in self._sensors]
         t = rows[0][:, 0]
         sel = self._rows_seen + np.flatnonzero(t[self._rows_seen:] > t0 + 1e-12)
-        if len(sel) > 1:  # one row per time (the last)
-            sel = sel[np.append(np.diff(t[sel]) > 1e-12, True)]
+        ts = t[sel]
+        if len(sel) > 1 and not (ts[1:] - ts[:-1] > 1e-12).all():  # one row per time (the last)
+            sel = sel[np.append(ts[1:] - ts[:-1] > 1e-12, True)]
+            ts = t[sel]
         self._rows_seen = len(t)
         if self.h.plate.kind == "fe":  # gauge bridges (or extensions) from the modal coordinates
             raw = rows[0][sel, 1:] @ self.h.plate.signal_matrix().T
@@ -326,7 +328,7 @@ class PlantStepper:
         if len(sel) > 0:
             # each reading waits for the next one: the filter runs over the pending reading
             # and all but the newest, which becomes the pending one
-            dts = np.diff(t[sel], prepend=t0)
+            dts = ts - np.concatenate(((t0,), ts[:-1]))
             if self._pending is None:
                 self.signal.filter_many(readings[:-1], dts[:-1])
             else:
