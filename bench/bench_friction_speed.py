@@ -2,7 +2,7 @@
 formulation), the bristle one's solver settings, and another version's plant beside it (not
 a test).
 
-    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings]
+    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings] [--profile]
 
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
@@ -17,6 +17,8 @@ per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 * with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
   that version's plant, in a child process, measured in this run, and the speed-up;
+* with ``--profile`` (alone): where the bristle plant's fig13c time goes, Exudyn's solver
+  timers and counters and Python's cProfile;
 * with ``--settings``: the bristle formulation's fig13b, fig13c and fig12 at k = 10 N/mm
   in-process for each candidate solver setting
   (internal step, Newton tolerance), with the deviations from the 0.25 ms reference (the
@@ -187,12 +189,46 @@ def settings_table(repeat: int) -> tuple[float, float] | None:
     return best[:2]
 
 
+def profile() -> None:
+    """Where the bristle plant's fig13c time goes: Exudyn's solver timers and counters, and
+    the Python outside the solver (cProfile's top functions by own time)."""
+    import cProfile
+    import pstats
+
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
+    from models.plant.params import load_plant_params
+
+    pp = load_plant_params().replace("friction", formulation="bristle")
+    sc = next(iter(load_scenario("fig13c").variants()))
+    steppers, pr = [], cProfile.Profile()
+    c0 = time.process_time()
+    pr.enable()
+    run_inprocess(sc, plant_params=pp, steppers=steppers)
+    pr.disable()
+    cpu = time.process_time() - c0
+    st = steppers[-1]
+    tm, c = st.solver.timer, st.solver_counters()
+    n = round(sc.end_time_s / pp.solver.internal_step)
+    parts = ("totalJacobian", "factorization", "ODE2RHS", "AERHS", "reactionForces",
+             "massMatrix", "newtonIncrement")
+    solver = sum(getattr(tm, k) for k in parts)
+    print(f"profile, bristle fig13c in-process ({n} sub-steps of {pp.solver.internal_step * 1e3:g}"
+          f" ms, CPU {cpu:.2f} s under cProfile): {c['newton'] / n:.2f} Newton iterations and "
+          f"{c['jacobians'] / n:.2f} Jacobian updates per sub-step; Exudyn's timers "
+          f"{solver:.2f} s: " + ", ".join(f"{k} {100 * getattr(tm, k) / solver:.0f} %"
+                                           for k in parts))
+    stats = pstats.Stats(pr)
+    stats.sort_stats("tottime").print_stats(8)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--baseline", type=Path, help="a checkout of the version to compare")
     ap.add_argument("--settings", action="store_true")
+    ap.add_argument("--profile", action="store_true", help="only the profile, then stop")
     ap.add_argument("--inprocess-only", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     import exudyn
@@ -202,6 +238,9 @@ def main() -> int:
 
         rtf, _ = _rtf_inprocess("fig13c", args.repeat)
         print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__}))
+        return 0
+    if args.profile:
+        profile()
         return 0
     load = os.getloadavg()
     print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
