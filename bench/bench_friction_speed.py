@@ -2,7 +2,8 @@
 formulation), the bristle one's solver settings, and another version's plant beside it (not
 a test).
 
-    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings] [--profile]
+    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings] [--fast-module]
+        [--profile]
 
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
@@ -17,6 +18,8 @@ per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 * with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
   that version's plant, in a child process, measured in this run, and the speed-up;
+* with ``--fast-module``: the bristle plant's fig13c in-process with Exudyn's regular and
+  fast module (EXUDYN_MODULE=fast: no range checks), child processes in each round;
 * with ``--profile`` (alone): where the bristle plant's fig13c time goes, Exudyn's solver
   timers and counters and Python's cProfile;
 * with ``--settings``: the bristle formulation's fig13b, fig13c and fig12 at k = 10 N/mm
@@ -100,11 +103,17 @@ def _rtf_fmus(name: str, repeat: int, plant: dict | None = None,
     return sc.end_time_s / statistics.median(walls)
 
 
-def _baseline(checkout: Path) -> dict:
-    """fig13c in-process once with the plant of another checkout, in a child process."""
-    env = {**os.environ, "PYTHONPATH": str(checkout.resolve())}
-    out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat", "1"],
-                         env=env, cwd=checkout, capture_output=True, text=True, check=True)
+def _baseline(checkout: Path | None, module: str = "", bristle: bool = False) -> dict:
+    """fig13c in-process once in a child process: with the plant of another checkout (its
+    default formulation), or of this one (``bristle``: its bristle formulation) with Exudyn's
+    ``module`` (EXUDYN_MODULE: "fast" or "" the regular one)."""
+    env = {**os.environ, "EXUDYN_MODULE": module}
+    if checkout is not None:
+        env["PYTHONPATH"] = str(checkout.resolve())
+    cmd = [sys.executable, str(HERE), "--inprocess-only", "--repeat", "1"]
+    out = subprocess.run(cmd + (["--bristle"] if bristle else []), env=env,
+                         cwd=checkout or HERE.parents[1], capture_output=True, text=True,
+                         check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -229,15 +238,24 @@ def main() -> int:
     ap.add_argument("--baseline", type=Path, help="a checkout of the version to compare")
     ap.add_argument("--settings", action="store_true")
     ap.add_argument("--profile", action="store_true", help="only the profile, then stop")
+    ap.add_argument("--fast-module", action="store_true",
+                    help="also the bristle plant with Exudyn's fast module, in child processes")
     ap.add_argument("--inprocess-only", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--bristle", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     import exudyn
 
-    if args.inprocess_only:  # the child of --baseline: one number, as JSON
+    if args.inprocess_only:  # a child process: one number, as JSON
         import models
 
-        rtf, _ = _rtf_inprocess("fig13c", args.repeat)
-        print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__}))
+        kw = {}
+        if args.bristle:
+            from models.plant.params import load_plant_params
+
+            kw["plant_params"] = load_plant_params().replace("friction", formulation="bristle")
+        rtf, _ = _rtf_inprocess("fig13c", args.repeat, **kw)
+        print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__,
+                          "module": exudyn.__dict__.get("_compiledModuleName")}))
         return 0
     if args.profile:
         profile()
@@ -266,10 +284,13 @@ def main() -> int:
     # round robin over the configurations, one run each per round, so that a load that
     # changes during the benchmark falls on all of them alike
     runs = {label: [] for label, *_ in configs}
-    children = []
+    children, modules = [], {"": [], "fast": []}
     for _ in range(args.repeat):
         if args.baseline is not None:
             children.append(_baseline(args.baseline))
+        if args.fast_module:
+            for m in modules:
+                modules[m].append(_baseline(None, m, bristle=True))
         for label, pp, fmu, comm in configs:
             rtf_in, _ = _rtf_inprocess("fig13c", 1, plant_step_ms=comm, plant_params=pp)
             rtf_fmu = _rtf_fmus("fig13c", 1, fmu, plant_step_ms=comm)
@@ -306,6 +327,12 @@ def main() -> int:
               f"trust on a shared machine), its bristle formulation "
               f"{speeds['bristle'][0] / base:.2f}x ({speeds['bristle'][1] / base_cpu:.2f}x "
               f"by CPU time; issue 26: >= 3.5x)")
+    if args.fast_module:
+        reg, fast = ([statistics.median(c["cpu"] for c in modules[m]), modules[m][0]["module"]]
+                     for m in ("", "fast"))
+        print(f"bristle fig13c in-process, child processes: {reg[1]} {reg[0]:.1f}x real time "
+              f"by CPU time, {fast[1]} {fast[0]:.1f}x: the fast module {fast[0] / reg[0]:.2f}x "
+              f"(EXUDYN_MODULE=fast; the same results to round-off)")
     if args.settings:
         settings_table(args.repeat)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
