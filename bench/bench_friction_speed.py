@@ -160,7 +160,7 @@ def settings_table(repeat: int) -> tuple[float, float] | None:
     for step_ms, tol in CANDIDATES:
         p = pp.replace("solver", internal_step=step_ms * 1e-3,
                        bristle_newton_relative_tolerance=tol)
-        cells, holds, cpu = [], True, None
+        cells, holds, cpu = [], True, 0.0  # CPU seconds of the three runs
         for name in ("fig13b", "fig13c", "fig12_k10"):
             steppers = []
             try:
@@ -181,19 +181,18 @@ def settings_table(repeat: int) -> tuple[float, float] | None:
             dang = math.degrees(np.abs(run[:n, 7:10] - fine[:n, 7:10]).max())
             holds &= all(x <= MARGIN * lim for x, lim in
                          zip((abs(dev), rms, dpos, dang), CRITERIA, strict=True))
-            if name == "fig13c":
-                cpu = _rtf_inprocess.cpu
+            cpu += res["time"][-1] / _rtf_inprocess.cpu
             cells.append(f"{name} {_rtf_inprocess.cpu:4.1f}x N {c['newton'] / n_sub:.2f} J "
                          f"{c['jacobians'] / n_sub:.2f}" + (f" F {dev:+5.2f} %" if standing else "")
                          + f" rms {rms:4.2f} % pose {dpos:.3f} mm {dang:.3f} deg")
         print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells)
               + ("  holds" if holds else "  fails"), flush=True)
-        if holds and cpu is not None and (best is None or cpu > best[2]):
+        if holds and (best is None or cpu < best[2]):
             best = (step_ms, tol, cpu)
     if best is None:
         print("no candidate holds the criteria with the margin")
         return None
-    print(f"chosen: {best[0]:g} ms, Newton {best[1]:g} (fig13c {best[2]:.1f}x by CPU time, "
+    print(f"chosen: {best[0]:g} ms, Newton {best[1]:g} (the three runs in {best[2]:.1f} CPU s, "
           "the fastest that holds the criteria with the margin)")
     return best[:2]
 
