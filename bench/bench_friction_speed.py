@@ -2,17 +2,26 @@
 formulation), the bristle one's solver settings, and another version's plant beside it (not
 a test).
 
-    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings]
+    python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings] [--fast-module]
+        [--profile]
 
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
 
-* fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), and the FMU
-  overhead over in-process, for each formulation, and the bristle one's speed-up over the
-  stick-slip one (the default);
+* fig13c in-process (cosim.engine.inprocess) and through the FMUs (our master), the FMU
+  overhead over in-process and the master's own coupling share of the wall time, for each
+  formulation, and the bristle one's speed-up over the stick-slip one (the default); then
+  what limits the speed: the same mechanism without friction, and the bristle plant at a
+  5 ms sub-step (which fails the accuracy criteria, see --settings); and issue 26's speed
+  criteria (>= 12x real time through the FMUs, >= 3.5x the stick-slip plant, FMU overhead
+  <= 10 %) with holds / fails;
 * with ``--baseline DIR`` (a checkout of another version, e.g. ``git worktree add DIR
   f942d65`` or ``git archive f942d65 | tar -x -C DIR``): the same fig13c in-process with
   that version's plant, in a child process, measured in this run, and the speed-up;
+* with ``--fast-module``: the bristle plant's fig13c in-process with Exudyn's regular and
+  fast module (EXUDYN_MODULE=fast: no range checks), child processes in each round;
+* with ``--profile`` (alone): where the bristle plant's fig13c time goes, Exudyn's solver
+  timers and counters and Python's cProfile;
 * with ``--settings``: the bristle formulation's fig13b, fig13c and fig12 at k = 10 N/mm
   in-process for each candidate solver setting
   (internal step, Newton tolerance), with the deviations from the 0.25 ms reference (the
@@ -38,7 +47,8 @@ import numpy as np
 HERE = Path(__file__).resolve()
 
 
-def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
+def _rtf_inprocess(name: str, repeat: int, plant_step_ms: float | None = None,
+                   **kw) -> tuple[float, np.ndarray]:
     try:
         from cosim.engine.inprocess import run_inprocess
         from cosim.engine.scenario import load_scenario
@@ -46,7 +56,12 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
         from cosim.inprocess import run_inprocess
         from cosim.scenario import load_scenario
 
-    sc = next(iter(load_scenario(name).variants()))
+    base = name.split("_k")[0]  # a variant: fig12_k10 is fig12 at k = 10 N/mm
+    sc = next(v for v in load_scenario(base).variants() if v.name in (name, base))
+    if plant_step_ms is not None:  # the communication step (one solver call each)
+        from dataclasses import replace
+
+        sc = replace(sc, plant_step_ms=plant_step_ms)
     walls, cpus, res = [], [], None
     for _ in range(repeat):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -57,21 +72,54 @@ def _rtf_inprocess(name: str, repeat: int, **kw) -> tuple[float, np.ndarray]:
     return sc.end_time_s / statistics.median(walls), res
 
 
-def _rtf_fmus(name: str, repeat: int, plant: dict | None = None) -> float:
+def _rtf_fmus(name: str, repeat: int, plant: dict | None = None,
+              plant_step_ms: float | None = None) -> float:
     from cosim.engine.master import Master
     from cosim.engine.run import RECORD, ensure_fmus, system
     from cosim.engine.scenario import load_scenario
 
     sc = load_scenario(name)
+    if plant_step_ms is not None:
+        from dataclasses import replace
+
+        sc = replace(sc, plant_step_ms=plant_step_ms)
     fmus = ensure_fmus()
-    walls = []
+    walls, cpus, coupling = [], [], []
     for _ in range(repeat):
         comps, cons, inputs = system(sc, fmus, parameters={"plant": plant or {}})
         m = Master(comps, cons, coupling=sc.coupling)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()  # the FMUs run in this process
         m.run(sc.end_time_s, inputs, RECORD, progress=False)
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+        # the master's own share: set/get, recording, outside the FMUs' doStep and their
+        # instantiation and initialization ("setup")
+        tm = m.timing
+        steps = sum(tm[c.name] for c in comps)
+        coupling.append((tm["total"] - tm["setup"] - steps, tm["setup"], tm["total"]))
+    _rtf_fmus.coupling = statistics.median(c / t for c, _, t in coupling)
+    _rtf_fmus.setup = statistics.median(s / t for _, s, t in coupling)
+    _rtf_fmus.cpu = sc.end_time_s / statistics.median(cpus)
     return sc.end_time_s / statistics.median(walls)
+
+
+def _baseline(checkout: Path | None, module: str = "", bristle: bool = False) -> dict:
+    """fig13c in-process once in a child process: with the plant of another checkout (its
+    default formulation), or of this one (``bristle``: its bristle formulation) with Exudyn's
+    ``module`` (EXUDYN_MODULE: "fast" or "" the regular one)."""
+    env = {**os.environ, "EXUDYN_MODULE": module}
+    if checkout is not None:
+        env["PYTHONPATH"] = str(checkout.resolve())
+    cmd = [sys.executable, str(HERE), "--inprocess-only", "--repeat", "1"]
+    out = subprocess.run(cmd + (["--bristle"] if bristle else []), env=env,
+                         cwd=checkout or HERE.parents[1], capture_output=True, text=True,
+                         check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+#: the plant FMU's parameters that make its gear trains ideal (PlantParams.without_friction)
+FRICTIONLESS_FMU = {"forward_efficiency": 1.0, "backward_efficiency": 1.0,
+                    "coulomb_friction_nm": 0.0, "viscous_friction_nms_per_rad": 0.0}
 
 
 def _grid(res) -> np.ndarray:
@@ -85,35 +133,101 @@ def _standing(run: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(run[late, 1:4] ** 2, axis=1))))
 
 
-def settings_table(repeat: int) -> None:
+#: the candidate solver settings of the bristle plant: (sub-step [ms], Newton relative
+#: tolerance); the sub-steps divide the scenarios' 10 ms communication step
+CANDIDATES = ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (2.5, 1e-4), (2.5, 1e-3), (5.0, 1e-3))
+#: the accuracy criteria (tests/test_plant_accuracy.py, issue 26) against the 0.25 ms run:
+#: standing force [%], rms internal-force difference [% of fig13b's standing force], pose
+#: [mm], [deg]; a setting is chosen only with MARGIN to spare on each
+CRITERIA = (2.0, 2.0, 0.05, 0.05)
+MARGIN = 0.8
+
+
+def settings_table(repeat: int) -> tuple[float, float] | None:
+    """Print the candidates' speed, solver work and accuracy; return the fastest setting
+    that holds every criterion with the margin (None if none does)."""
     from models.plant.params import load_plant_params
 
     ref = np.load(HERE.parents[1] / "tests" / "data" / "plant_reference.npz")
     pp = load_plant_params().replace("friction", formulation="bristle")
     scale = _standing(ref["fig13b_bristle_0.25ms"])
-    print("solver settings (in-process, against the 0.25 ms reference: the standing force F, "
+    print("solver settings (bristle, in-process, against the 0.25 ms reference: CPU real-time "
+          "factor, Newton iterations and Jacobian updates per sub-step, the standing force F, "
           "the rms internal-force difference in % of fig13b's standing force, the largest "
-          "pose difference; criteria 2 %, 2 %, 0.05 mm, 0.05 deg):")
-    for step_ms, tol in ((2.0, 1e-5), (2.0, 1e-4), (2.0, 1e-3), (4.0, 1e-5), (4.0, 1e-3),
-                         (10.0, 1e-3)):
-        p = pp.replace("solver", internal_step=step_ms * 1e-3, newton_relative_tolerance=tol)
-        cells = []
+          f"pose difference; criteria {CRITERIA[0]:g} %, {CRITERIA[1]:g} %, {CRITERIA[2]:g} mm, "
+          f"{CRITERIA[3]:g} deg, chosen only within {MARGIN:g} of each):")
+    best = None
+    for step_ms, tol in CANDIDATES:
+        p = pp.replace("solver", internal_step=step_ms * 1e-3,
+                       bristle_newton_relative_tolerance=tol)
+        cells, holds, cpu = [], True, 0.0  # CPU seconds of the three runs
         for name in ("fig13b", "fig13c", "fig12_k10"):
+            steppers = []
             try:
-                rtf, res = _rtf_inprocess(name, repeat, plant_params=p)
+                _, res = _rtf_inprocess(name, repeat, plant_params=p, steppers=steppers)
             except Exception as exc:  # a setting may not run at all: say so
                 cells.append(f"{name} failed ({type(exc).__name__})")
+                holds = False
                 continue
+            n_sub = round(res["time"][-1] / (step_ms * 1e-3))
+            c = steppers[-1].solver_counters()
             run, fine = _grid(res), ref[f"{name}_bristle_0.25ms"]
             n = min(len(run), len(fine))
-            dev = 100 * (_standing(run) / _standing(fine) - 1)
+            standing = name != "fig12_k10"  # fig12 swings: its rms difference is the measure
+            dev = 100 * (_standing(run) / _standing(fine) - 1) if standing else 0.0
             df = np.linalg.norm(run[:n, 1:4] - fine[:n, 1:4], axis=1)
             rms = 100 * float(np.sqrt(np.mean(df ** 2))) / scale
             dpos = 1e3 * np.abs(run[:n, 4:7] - fine[:n, 4:7]).max()
             dang = math.degrees(np.abs(run[:n, 7:10] - fine[:n, 7:10]).max())
-            cells.append(f"{name} {rtf:4.1f}x F {dev:+5.2f} % rms {rms:4.2f} % pose "
-                         f"{dpos:.3f} mm {dang:.3f} deg")
-        print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells), flush=True)
+            holds &= all(x <= MARGIN * lim for x, lim in
+                         zip((abs(dev), rms, dpos, dang), CRITERIA, strict=True))
+            cpu += res["time"][-1] / _rtf_inprocess.cpu
+            cells.append(f"{name} {_rtf_inprocess.cpu:4.1f}x N {c['newton'] / n_sub:.2f} J "
+                         f"{c['jacobians'] / n_sub:.2f}" + (f" F {dev:+5.2f} %" if standing else "")
+                         + f" rms {rms:4.2f} % pose {dpos:.3f} mm {dang:.3f} deg")
+        print(f"  {step_ms:4g} ms, Newton {tol:g}: " + " | ".join(cells)
+              + ("  holds" if holds else "  fails"), flush=True)
+        if holds and (best is None or cpu < best[2]):
+            best = (step_ms, tol, cpu)
+    if best is None:
+        print("no candidate holds the criteria with the margin")
+        return None
+    print(f"chosen: {best[0]:g} ms, Newton {best[1]:g} (the three runs in {best[2]:.1f} CPU s, "
+          "the fastest that holds the criteria with the margin)")
+    return best[:2]
+
+
+def profile() -> None:
+    """Where the bristle plant's fig13c time goes: Exudyn's solver timers and counters, and
+    the Python outside the solver (cProfile's top functions by own time)."""
+    import cProfile
+    import pstats
+
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
+    from models.plant.params import load_plant_params
+
+    pp = load_plant_params().replace("friction", formulation="bristle")
+    sc = next(iter(load_scenario("fig13c").variants()))
+    steppers, pr = [], cProfile.Profile()
+    c0 = time.process_time()
+    pr.enable()
+    run_inprocess(sc, plant_params=pp, steppers=steppers)
+    pr.disable()
+    cpu = time.process_time() - c0
+    st = steppers[-1]
+    tm, c = st.solver.timer, st.solver_counters()
+    n = round(sc.end_time_s / pp.solver.internal_step)
+    parts = ("totalJacobian", "factorization", "ODE2RHS", "AERHS", "reactionForces",
+             "massMatrix", "newtonIncrement")
+    solver = sum(getattr(tm, k) for k in parts)
+    print(f"profile, bristle fig13c in-process ({n} sub-steps of {pp.solver.internal_step * 1e3:g}"
+          f" ms, CPU {cpu:.2f} s under cProfile): {c['newton'] / n:.2f} Newton iterations and "
+          f"{c['jacobians'] / n:.2f} Jacobian updates per sub-step; Exudyn's timers "
+          f"{solver:.2f} s: " + ", ".join(f"{k} {100 * getattr(tm, k) / solver:.0f} %"
+                                           for k in parts))
+    stats = pstats.Stats(pr)
+    stats.sort_stats("tottime").print_stats(8)
 
 
 def main() -> int:
@@ -122,48 +236,102 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--baseline", type=Path, help="a checkout of the version to compare")
     ap.add_argument("--settings", action="store_true")
+    ap.add_argument("--profile", action="store_true", help="only the profile, then stop")
+    ap.add_argument("--fast-module", action="store_true",
+                    help="also the bristle plant with Exudyn's fast module, in child processes")
     ap.add_argument("--inprocess-only", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--bristle", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     import exudyn
 
-    if args.inprocess_only:  # the child of --baseline: one number, as JSON
+    if args.inprocess_only:  # a child process: one number, as JSON
         import models
 
-        rtf, _ = _rtf_inprocess("fig13c", args.repeat)
-        print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__}))
+        kw = {}
+        if args.bristle:
+            from models.plant.params import load_plant_params
+
+            kw["plant_params"] = load_plant_params().replace("friction", formulation="bristle")
+        rtf, _ = _rtf_inprocess("fig13c", args.repeat, **kw)
+        print(json.dumps({"rtf": rtf, "cpu": _rtf_inprocess.cpu, "models": models.__file__,
+                          "module": exudyn.__dict__.get("_compiledModuleName")}))
+        return 0
+    if args.profile:
+        profile()
         return 0
     load = os.getloadavg()
     print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
           f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
-    from models.plant.params import FORMULATIONS, load_plant_params
+    from models.plant.params import load_plant_params
 
+    base = load_plant_params()
+    bristle = base.replace("friction", formulation="bristle")
+    # (label, in-process plant parameters, the plant FMU's parameters, the communication
+    # step [ms] or None: the scenario's 10 ms); after the two formulations, what limits the
+    # speed: the mechanism without friction, the bristle plant at a 5 ms sub-step (which
+    # fails the accuracy criteria: --settings), and with one solver call per 20 ms
+    # controller sample (the scenarios step the plant every 10 ms)
+    configs = [
+        ("stick-slip", base.replace("friction", formulation="stick-slip"),
+         {"friction_in_solver": False}, None),
+        ("bristle", bristle, {"friction_in_solver": True}, None),
+        ("frictionless", base.without_friction(), FRICTIONLESS_FMU, None),
+        ("bristle 5ms", bristle.replace("solver", internal_step=5e-3),
+         {"friction_in_solver": True, "internal_step_ms": 5.0}, None),
+        ("bristle 20ms", bristle, {"friction_in_solver": True}, 20.0),
+    ]
+    # round robin over the configurations, one run each per round, so that a load that
+    # changes during the benchmark falls on all of them alike
+    runs = {label: [] for label, *_ in configs}
+    children, modules = [], {"": [], "fast": []}
+    for _ in range(args.repeat):
+        if args.baseline is not None:
+            children.append(_baseline(args.baseline))
+        if args.fast_module:
+            for m in modules:
+                modules[m].append(_baseline(None, m, bristle=True))
+        for label, pp, fmu, comm in configs:
+            rtf_in, _ = _rtf_inprocess("fig13c", 1, plant_step_ms=comm, plant_params=pp)
+            rtf_fmu = _rtf_fmus("fig13c", 1, fmu, plant_step_ms=comm)
+            runs[label].append((rtf_in, _rtf_inprocess.cpu, rtf_fmu, _rtf_fmus.cpu,
+                                _rtf_fmus.coupling, _rtf_fmus.setup))
     speeds = {}
-    for form in FORMULATIONS:
-        pp = load_plant_params().replace("friction", formulation=form)
-        rtf_in, _ = _rtf_inprocess("fig13c", args.repeat, plant_params=pp)
-        cpu_in = _rtf_inprocess.cpu
-        rtf_fmu = _rtf_fmus("fig13c", args.repeat, {"friction_in_solver": form == "bristle"})
-        speeds[form] = rtf_in, cpu_in, rtf_fmu
-        print(f"{form:10s} fig13c in-process:       {rtf_in:5.1f}x real time "
-              f"({cpu_in:.1f}x by CPU time)")
-        print(f"{form:10s} fig13c through the FMUs: {rtf_fmu:5.1f}x real time (FMU overhead "
-              f"{100 * (rtf_in / rtf_fmu - 1):+.1f} % over in-process)", flush=True)
-    (a, ca, fa), (b, cb, fb) = speeds["stick-slip"], speeds["bristle"]
+    for label, pp, _, comm in configs:
+        rtf_in, cpu_in, rtf_fmu, cpu_fmu, coupling, setup = (
+            statistics.median(col) for col in zip(*runs[label], strict=True))
+        speeds[label] = rtf_in, cpu_in, rtf_fmu, cpu_fmu
+        sv = pp.solver
+        print(f"{label:12s} ({sv.internal_step * 1e3:g} ms in {comm or 10:g} ms calls, Newton "
+              f"{sv.newton_tolerance(pp.friction):g}) fig13c in-process: {rtf_in:5.1f}x real "
+              f"time ({cpu_in:.1f}x by CPU time); through the FMUs: {rtf_fmu:5.1f}x "
+              f"({cpu_fmu:.1f}x by CPU time; FMU overhead {100 * (cpu_in / cpu_fmu - 1):+.1f} % "
+              f"over in-process by CPU time, the master's coupling {100 * coupling:.1f} % of the "
+              f"wall time, instantiation and initialization {100 * setup:.1f} %)", flush=True)
+    (a, ca, fa, cfa), (b, cb, fb, cfb) = speeds["stick-slip"], speeds["bristle"]
     print(f"bristle over stick-slip: {b / a:.2f}x in-process ({cb / ca:.2f}x by CPU time: "
-          f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs")
+          f"the figure to trust on a shared machine), {fb / fa:.2f}x through the FMUs "
+          f"({cfb / cfa:.2f}x by CPU time)")
+    print(f"issue 26's speed criteria, bristle through the FMUs (by CPU time): >= 12x real "
+          f"time: {cfb:.1f}x {'holds' if cfb >= 12 else 'fails'}; >= 3.5x the stick-slip "
+          f"plant: {cfb / cfa:.2f}x {'holds' if cfb / cfa >= 3.5 else 'fails'}; FMU overhead "
+          f"<= 10 %: {100 * (cb / cfb - 1):+.1f} % {'holds' if cb / cfb - 1 <= 0.10 else 'fails'}")
     rtf_in, cpu_in = speeds[load_plant_params().friction.formulation][:2]
-    if args.baseline is not None:
-        env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
-        out = subprocess.run([sys.executable, str(HERE), "--inprocess-only", "--repeat",
-                              str(args.repeat)], env=env, cwd=args.baseline,
-                             capture_output=True, text=True, check=True)
-        child = json.loads(out.stdout.strip().splitlines()[-1])
-        base = child["rtf"]
-        print(f"fig13c in-process, the plant of {Path(child['models']).parents[1]}: "
-              f"{base:5.1f}x real time ({child['cpu']:.1f}x by CPU time); this plant "
-              f"(its default formulation) "
-              f"{rtf_in / base:.2f}x faster ({cpu_in / child['cpu']:.2f}x by CPU time: the "
-              f"figure to trust on a shared machine)")
+    if children:
+        base = statistics.median(c["rtf"] for c in children)
+        base_cpu = statistics.median(c["cpu"] for c in children)
+        print(f"fig13c in-process, the plant of {Path(children[0]['models']).parents[1]} (its "
+              f"default formulation, a child process in each round): {base:5.1f}x real time "
+              f"({base_cpu:.1f}x by CPU time); against it this plant's default "
+              f"{rtf_in / base:.2f}x ({cpu_in / base_cpu:.2f}x by CPU time: the figure to "
+              f"trust on a shared machine), its bristle formulation "
+              f"{speeds['bristle'][0] / base:.2f}x ({speeds['bristle'][1] / base_cpu:.2f}x "
+              f"by CPU time; issue 26: >= 3.5x)")
+    if args.fast_module:
+        reg, fast = ([statistics.median(c["cpu"] for c in modules[m]), modules[m][0]["module"]]
+                     for m in ("", "fast"))
+        print(f"bristle fig13c in-process, child processes: {reg[1]} {reg[0]:.1f}x real time "
+              f"by CPU time, {fast[1]} {fast[0]:.1f}x: the fast module {fast[0] / reg[0]:.2f}x "
+              f"(EXUDYN_MODULE=fast; the same results to round-off)")
     if args.settings:
         settings_table(args.repeat)
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
