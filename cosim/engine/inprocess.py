@@ -25,11 +25,13 @@ from .scenario import Scenario, quintic
 
 def run_inprocess(sc: Scenario, internal_step: float | None = None,
                   plant_params: PlantParams | None = None,
-                  params: Params | None = None, steppers: list | None = None) -> np.ndarray:
+                  params: Params | None = None, steppers: list | None = None,
+                  carried_pads: bool = False) -> np.ndarray:
     """Series with the plant columns of :data:`cosim.engine.run.RECORD` (no controller columns);
     ``internal_step`` [s] overrides the plant's, ``plant_params`` the whole of plant.toml,
     ``params`` the whole of prototype.toml (plant and control law alike); ``steppers``
-    receives the plant (for its solver counters)."""
+    receives the plant (for its solver counters); ``carried_pads``: the plant's pads carried
+    by the legs (models.plant.builder.build_plant)."""
     if sc.coupling != "gauss-seidel" or sc.integral:
         raise ValueError(f"the in-process reference mirrors Gauss-Seidel runs without the "
                          f"integral term only; scenario {sc.name!r} has coupling = "
@@ -40,7 +42,7 @@ def run_inprocess(sc: Scenario, internal_step: float | None = None,
         pp = pp.replace("plate", plate=sc.plate)
     st = PlantStepper(p, pp, redundant=sc.redundant, pose=np.array(sc.start),
                       payload_mass=sc.payload_mass_kg, gravity=sc.gravity,
-                      internal_step=internal_step)
+                      internal_step=internal_step, carried_pads=carried_pads)
     if steppers is not None:
         steppers.append(st)
     if not sc.sensor_noise:

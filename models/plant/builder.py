@@ -11,7 +11,16 @@ tree: swing frame (hinged about base edge i) -> proximal link j -> distal link j
 five-bar loop is closed at A_i by a generic joint that constrains only the two in-plane
 translations (the out-of-plane one is identically satisfied by the planar chain: a full
 revolute or spherical closure would be redundant). The tip of distal link 1 carries a
-spherical joint to the corner pad of the plate.
+spherical joint to the corner pad of the plate, a point-mass node. The same system without
+the joints (``build_plant(carried_pads=True)``, spring plate): a point mass on a spherical
+joint is that mass carried rigidly by the link (it has no rotational inertia), so the pad's
+mass joins the link's mass properties and the slit flexures and hub mount act on the link's
+tip marker: 9 coordinates and 9 constraint equations fewer, the same motion to the Newton
+tolerance (tests/test_plant_pads.py). It is not the default because it is slower in Exudyn
+1.13: every connector on a kinematic-tree marker evaluates the whole tree (6 x 6 spatial
+transforms of its 5 links) for its residual and again for its Jacobian, and the carried pads
+put 9 such marker evaluations (3 flexures x 2, 3 mounts) where the joints had 3
+(bench/bench_friction_speed.py --carried-pads).
 
 Drives. Every geared joint has a rotor coordinate (reflected rotor inertia), a gear between
 rotor and link (torsional stiffness with a dead zone of +-backlash/2) and the gear train's
@@ -36,7 +45,8 @@ back (plant.toml [stops]), its contact resolved by Newton inside the implicit st
 stop neither chatters nor lags a step. Its damper acts only in contact and only while the link
 moves into the stop: no pull on a separating link. Zero force inside the range.
 
-Plate = sensor. Three corner pads (point masses at A_i) joined pairwise by axial
+Plate = sensor. Three corner pads (point masses at A_i, carried by the legs' tips) joined
+pairwise by axial
 spring-dampers along the sides: the slit flexures (``slit_stiffness``). The hub (plate centre
 part + payload) is a rigid body hung on the pads by one isotropic point spring per pad, at
 the pad's own point. Why this makes the sensor see internal forces only: a pure external
@@ -108,8 +118,8 @@ class PlantHandles:
 class PlateHandles:
     """The spring plate (plant.toml [plate] plate = "springs")."""
 
-    nPads: list
-    mPads: list
+    nPads: list  # the pads' nodes; empty where the legs carry the pads (PadKinematics)
+    mPads: list  # the pads' position markers (the legs' tip markers if they carry them)
     oFlexures: list  # in SIDES order (12, 13, 23)
     length0: np.ndarray  # (3,) unloaded flexure lengths [m]
     oMounts: list
@@ -121,12 +131,68 @@ class PlateHandles:
     i_pad: np.ndarray | None = None  # (3, 3) ODE2 indices of the pad positions
     pad_ref: np.ndarray | None = None  # (3, 3) their reference positions [m]
     kind: str = "springs"
+    #: the legs' tip kinematics where the legs carry the pads (no pad nodes)
+    legs: PadKinematics | None = None
+    pad_mass: float = 0.0  # [kg] each
+    pad_gravity: bool = True  # the pads' weight acts
 
     def index(self, mbs) -> None:
         """The pads' coordinate indices (after ``mbs.Assemble()``)."""
+        if self.legs is not None:
+            self.legs.index(mbs)
+            return
         self.i_pad = np.array([[mbs.GetNodeODE2Index(n) + c for c in range(3)]
                                for n in self.nPads])
         self.pad_ref = np.array([mbs.GetNode(n)["referenceCoordinates"] for n in self.nPads])
+
+    def pad_positions(self, x: np.ndarray) -> np.ndarray:
+        """The pads A_1..A_3 (3, 3) [m] from the coordinate vector ``x``."""
+        if self.legs is not None:
+            return self.legs.positions(x)
+        return self.pad_ref + x[self.i_pad]
+
+
+class PadKinematics:
+    """The tips of the distal links 1 (the pads) from the legs' tree coordinates: the
+    kinematic trees' own chain, swing frame -> proximal 1 -> distal 1, in numpy (the
+    read-outs take a coordinate vector, not Exudyn's current state).
+
+    Link k's frame: A_k = A_parent R_k Rz(q_k) at p_parent + A_parent o_k (Exudyn's
+    ObjectKinematicTree with RevoluteZ joints); the tip at [distal_length, 0, 0] in link 2.
+    """
+
+    def __init__(self, nodes: list, rots: list, offsets: list, tip: float):
+        self.nodes = list(nodes)  # the legs' tree nodes
+        self.rots = np.array(rots, dtype=float)  # (3 legs, 3 links, 3, 3)
+        self.offsets = np.array(offsets, dtype=float)  # (3, 3, 3)
+        self.tip = float(tip)
+        self.i_q: np.ndarray | None = None  # (3, 3) ODE2 indices of links 0..2 per leg
+
+    def index(self, mbs) -> None:
+        self.i_q = np.array([[mbs.GetNodeODE2Index(n) + c for c in range(3)]
+                             for n in self.nodes])
+
+    def positions(self, x: np.ndarray) -> np.ndarray:
+        q = np.asarray(x)[self.i_q]  # (3, 3)
+        c, s = np.cos(q), np.sin(q)
+        rz = np.zeros(q.shape + (3, 3))
+        rz[..., 0, 0], rz[..., 0, 1], rz[..., 1, 0], rz[..., 1, 1] = c, -s, s, c
+        rz[..., 2, 2] = 1.0
+        a = self.rots @ rz  # (3, 3, 3, 3): R_k Rz(q_k)
+        # innermost first: the tip in link 2, then in links 1 and 0, then in the world
+        r = self.offsets[:, 2] + a[:, 2, :, 0] * self.tip
+        r = self.offsets[:, 1] + np.einsum("lij,lj->li", a[:, 1], r)
+        return self.offsets[:, 0] + np.einsum("lij,lj->li", a[:, 0], r)
+
+    def accelerations(self, x: np.ndarray, v: np.ndarray, acc: np.ndarray,
+                      s: float = 1e-3) -> np.ndarray:
+        """The pads' accelerations (3, 3) [m/s^2]: the second time derivative of
+        :meth:`positions` along the motion (central difference over +-``s`` [s], error
+        O(s^2))."""
+        x, v, acc = (np.asarray(y, dtype=float) for y in (x, v, acc))
+        fwd = self.positions(x + s * v + 0.5 * s * s * acc)
+        back = self.positions(x - s * v + 0.5 * s * s * acc)
+        return (fwd - 2.0 * self.positions(x) + back) / (s * s)
 
 
 def index_plate(mbs, plate) -> None:
@@ -155,9 +221,11 @@ def _ground_coordinate(mbs) -> int:
 
 
 def add_plate(mbs, p: Params, pp: PlantParams, pose, payload_mass: float, gravity: bool,
-              clamp_hub: bool = False):
+              clamp_hub: bool = False, legs: tuple | None = None):
     """The plate of ``pp.plate.plate``: the spring plate (pads, slit flexures, hub mount and
-    hub) or the FE plate; ``clamp_hub``: the hub clamped (the sensor bench)."""
+    hub) or the FE plate; ``clamp_hub``: the hub clamped (the sensor bench). ``legs`` (the
+    spring plate): (tip markers, PadKinematics) of legs that carry the pads (their mass and
+    weight in the legs): the flexures and mounts act on those markers, no pad nodes."""
     if pp.plate.plate == "fe":
         from .plate_fe import add_fe_plate, plant_body, slit_stiffness_damping
 
@@ -170,7 +238,9 @@ def add_plate(mbs, p: Params, pp: PlantParams, pose, payload_mass: float, gravit
     a_world = input_points(p.geometry, pose)
     pl = pp.plate
     nPads, mPads = [], []
-    for a in a_world:
+    if legs is not None:
+        mPads = list(legs[0])
+    for a in a_world if legs is None else ():
         n = mbs.AddNode(ei.NodePoint(referenceCoordinates=list(a)))
         o = mbs.AddObject(ei.MassPoint(mass=pl.pad_mass, nodeNumber=n))
         nPads.append(n)
@@ -198,7 +268,9 @@ def add_plate(mbs, p: Params, pp: PlantParams, pose, payload_mass: float, gravit
     oMounts = [mbs.AddObject(ei.CartesianSpringDamper(
         markerNumbers=[mh, mp], stiffness=[pl.hub_mount_stiffness] * 3,
         damping=[pl.hub_mount_damping] * 3)) for mh, mp in zip(mHubPts, mPads, strict=True)]
-    return PlateHandles(nPads, mPads, oFlex, length0, oMounts, nHub, oHub, mHub, lF, lT)
+    return PlateHandles(nPads, mPads, oFlex, length0, oMounts, nHub, oHub, mHub, lF, lT,
+                        legs=None if legs is None else legs[1], pad_mass=pl.pad_mass,
+                        pad_gravity=gravity)
 
 
 def _add_hub(mbs, p: Params, pp: PlantParams, centre, rot, payload_mass, gravity):
@@ -225,8 +297,22 @@ def _swing_axis_sign(fr, i: int) -> float:
     return float(np.sign(np.cross(fr.edge_dir[i], _Z) @ fr.edge_out[i]))
 
 
-def _leg_tree(p: Params, i: int):
-    """KT description of leg i: parents, rotations, offsets, COMs, inertias, masses."""
+def _with_point_mass(mass: float, com, inertia, m: float, r) -> tuple:
+    """A body's mass properties (mass, COM (3,), inertia about the COM (3, 3)) with a point
+    mass ``m`` at ``r`` (3,) added (the same frame)."""
+    com, r = np.asarray(com, float), np.asarray(r, float)
+    total = mass + m
+    c = (mass * com + m * r) / total
+
+    def steiner(mm, d):
+        return mm * (d @ d * np.eye(3) - np.outer(d, d))
+
+    return total, c, np.asarray(inertia, float) + steiner(mass, com - c) + steiner(m, r - c)
+
+
+def _leg_tree(p: Params, i: int, pad_mass: float = 0.0):
+    """KT description of leg i: parents, rotations, offsets, COMs, inertias, masses;
+    ``pad_mass`` [kg] a point mass carried at the tip of distal link 1 (the corner pad)."""
     g, fr, ine = p.geometry, frames(p.geometry), p.inertia
     s = _swing_axis_sign(fr, i)
     a_s = s * fr.edge_dir[i]
@@ -248,6 +334,9 @@ def _leg_tree(p: Params, i: int):
     inertias = [j_sw, j_pr, j_di, j_pr, j_di]
     masses = [ine.swing_frame_mass, ine.proximal_mass, ine.distal_mass, ine.proximal_mass,
               ine.distal_mass]
+    if pad_mass > 0.0:
+        masses[2], coms[2], inertias[2] = _with_point_mass(
+            masses[2], coms[2], inertias[2], pad_mass, [g.distal_length, 0.0, 0.0])
     return parents, rots, offsets, coms, inertias, masses
 
 
@@ -270,14 +359,18 @@ def _tree_coordinates(p: Params, pose, q: np.ndarray) -> np.ndarray:
     return out
 
 
-def _add_legs(mbs, p: Params, pose, q0: np.ndarray, gravity: bool, h: PlantHandles) -> list:
+def _add_legs(mbs, p: Params, pose, q0: np.ndarray, gravity: bool, h: PlantHandles,
+              pad_mass: float = 0.0) -> tuple[list, PadKinematics]:
     """One kinematic tree per leg (a marker on a tree evaluates the whole tree, so three small
-    trees are cheaper than one), the loop closures; returns the tip markers of distal link 1."""
+    trees are cheaper than one), the loop closures, ``pad_mass`` [kg] carried at the tip of
+    distal link 1; returns that tip's markers and the tips' kinematics."""
     coords = _tree_coordinates(p, pose, q0)
     l2 = p.geometry.distal_length
-    tips = []
+    tips, chain = [], ([], [])
     for i in range(3):
-        parents, rots, offs, coms, inertias, masses = _leg_tree(p, i)
+        parents, rots, offs, coms, inertias, masses = _leg_tree(p, i, pad_mass)
+        chain[0].append(rots[:3])
+        chain[1].append(offs[:3])
         nKT = mbs.AddNode(ei.NodeGenericODE2(
             referenceCoordinates=[0.0] * 5, initialCoordinates=list(coords[5 * i:5 * i + 5]),
             initialCoordinates_t=[0.0] * 5, numberOfODE2Coordinates=5))
@@ -297,7 +390,7 @@ def _add_legs(mbs, p: Params, pose, q0: np.ndarray, gravity: bool, h: PlantHandl
             markerNumbers=[m1, m2], constrainedAxes=[1, 1, 0, 0, 0, 0])))
         h.mTips.append((m1, m2))
         tips.append(m1)
-    return tips
+    return tips, PadKinematics(h.nKT, chain[0], chain[1], l2)
 
 
 #: symbolic spring forces by (kind, constants): shared by every plant of the process. Exudyn
@@ -421,12 +514,15 @@ def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
 
 def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None,
                 payload_mass: float | None = None, gravity: bool = True,
-                offsets=None, link_gravity: bool | None = None) -> tuple:
+                offsets=None, link_gravity: bool | None = None,
+                carried_pads: bool = False) -> tuple:
     """Build the plant assembled at ``pose`` (default nominal) from its IK solution.
 
     ``payload_mass`` [kg] defaults to the parameter set's; ``offsets`` (9,) [rad] the encoder
     zero offsets, default :func:`calibration_offsets`. ``link_gravity`` (default: ``gravity``)
     switches the legs' own weight separately, for comparisons with the plate statics.
+    ``carried_pads`` (spring plate): the legs carry the pads, no pad nodes and no spherical
+    joints (the same system, see the module docstring).
     Servo targets start at the IK joints, the gearheads sticking.
     Returns ``(SC, mbs, PlantHandles)``; the system is assembled (``mbs.Assemble()``).
     Raises ValueError for a payload outside [0, payload_max_kg] or a bad offsets shape.
@@ -447,11 +543,19 @@ def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     g_links = gravity if link_gravity is None else link_gravity
-    tips = _add_legs(mbs, p, pose, q0, g_links, h)
-    h.plate = add_plate(mbs, p, pp, pose, m_pay, gravity)
-    h.oSpheres = [mbs.AddObject(ei.ObjectJointSpherical(markerNumbers=[tips[i],
-                                                                       h.plate.mPads[i]]))
-                  for i in range(3)]
+    carried = pp.plate.plate == "springs" and carried_pads
+    m_pad = pp.plate.pad_mass if carried else 0.0
+    tips, kinematics = _add_legs(mbs, p, pose, q0, g_links, h, m_pad)
+    h.plate = add_plate(mbs, p, pp, pose, m_pay, gravity,
+                        legs=(tips, kinematics) if carried else None)
+    if carried and gravity != g_links:  # the pads' weight is the plate's, not the legs'
+        dg = GRAVITY * (float(g_links) - float(gravity))
+        for m in tips:
+            mbs.AddLoad(ei.LoadForceVector(markerNumber=m, loadVector=[0.0, 0.0, m_pad * dg]))
+    if not carried:
+        h.oSpheres = [mbs.AddObject(ei.ObjectJointSpherical(markerNumbers=[tips[i],
+                                                                           h.plate.mPads[i]]))
+                      for i in range(3)]
     _add_drives(mbs, p, pp, h)
     _add_stops(mbs, p, pp, h)
     mbs.Assemble()

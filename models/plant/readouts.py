@@ -14,6 +14,7 @@ import numpy as np
 from ..geometry import euler_from_rotation, input_points
 from ..kinematics import pose_from_points
 from ..parameters import Params
+from ..statics import GRAVITY
 from .builder import PlantHandles, PlateHandles
 
 _OUT = exu.OutputVariableType
@@ -45,7 +46,7 @@ def pad_positions(mbs, plate: PlateHandles, x: np.ndarray | None = None) -> np.n
     x = coordinates(mbs) if x is None else x
     if plate.kind == "fe":
         return plate.pad_positions_from(x)
-    return plate.pad_ref + x[plate.i_pad]
+    return plate.pad_positions(x)
 
 
 def raw_signal(mbs, plate, x: np.ndarray | None = None) -> np.ndarray:
@@ -103,9 +104,26 @@ def stop_torques(mbs, h: PlantHandles) -> np.ndarray:
 
 
 def leg_forces(mbs, h: PlantHandles) -> np.ndarray:
-    """Forces f (9,) [N] the legs apply to the plate at A_1..A_3 (spherical joints), the
-    measured counterpart of :func:`models.statics.leg_forces`."""
-    return -np.concatenate([mbs.GetObjectOutput(o, _OUT.Force) for o in h.oSpheres])
+    """Forces f (9,) [N] the legs apply to the plate (pads included) at A_1..A_3, the
+    measured counterpart of :func:`models.statics.leg_forces`: the spherical joints' forces,
+    or where the legs carry the pads, what a joint between leg and pad would carry, by the
+    pad's balance: m_pad (a - g) minus the flexures' and the hub mount's forces on the pad."""
+    if h.oSpheres:
+        return -np.concatenate([mbs.GetObjectOutput(o, _OUT.Force) for o in h.oSpheres])
+    plate = h.plate
+    sd = mbs.systemData
+    x, v, acc = (np.asarray(y) for y in (sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t(),
+                                          sd.GetODE2Coordinates_tt()))
+    on_pads = np.zeros((3, 3))
+    for o, (j, k) in zip(plate.oFlexures, ((0, 1), (0, 2), (1, 2)), strict=True):
+        f = np.asarray(mbs.GetObjectOutput(o, _OUT.Force))  # on its marker 0 (pad j)
+        on_pads[j] += f
+        on_pads[k] -= f
+    for i, o in enumerate(plate.oMounts):  # markers (hub point, pad): the force on the pad
+        on_pads[i] -= mbs.GetObjectOutput(o, _OUT.Force)
+    g = np.array([0.0, 0.0, -GRAVITY]) if plate.pad_gravity else np.zeros(3)
+    inertia = plate.pad_mass * (plate.legs.accelerations(x, v, acc) - g)
+    return (inertia - on_pads).reshape(9)
 
 
 def tip_positions(mbs, h: PlantHandles) -> np.ndarray:
