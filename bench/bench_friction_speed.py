@@ -3,7 +3,7 @@ formulation), the bristle one's solver settings, and another version's plant bes
 a test).
 
     python bench/bench_friction_speed.py [--repeat 3] [--baseline DIR] [--settings] [--fast-module]
-        [--profile]
+        [--profile] [--carried-pads]
 
 Prints the machine's load, then medians over the repeats, as real-time factors (simulated s
 per wall s; in-process also per CPU s, which a loaded machine disturbs less):
@@ -20,6 +20,10 @@ per wall s; in-process also per CPU s, which a loaded machine disturbs less):
   that version's plant, in a child process, measured in this run, and the speed-up;
 * with ``--fast-module``: the bristle plant's fig13c in-process with Exudyn's regular and
   fast module (EXUDYN_MODULE=fast: no range checks), child processes in each round;
+* with ``--carried-pads`` (alone): the spring plate's pads on spherical joints (the
+  default) against the pads carried by the legs (the same system, build_plant
+  carried_pads=True), in-process, by CPU time, with Exudyn's timers, and their fig13b and
+  fig13c standing forces and poses;
 * with ``--profile`` (alone): where the bristle plant's fig13c time goes, Exudyn's solver
   timers and counters and Python's cProfile;
 * with ``--settings``: the bristle formulation's fig13b, fig13c and fig12 at k = 10 N/mm
@@ -197,6 +201,69 @@ def settings_table(repeat: int) -> tuple[float, float] | None:
     return best[:2]
 
 
+#: Exudyn's solver timers, in the order printed
+TIMERS = ("totalJacobian", "factorization", "ODE2RHS", "AERHS", "reactionForces", "massMatrix",
+          "newtonIncrement")
+
+
+def carried_pads(repeat: int) -> None:
+    """The spring plate's pads on spherical joints (the default) against the pads carried by
+    the legs (build_plant carried_pads=True, the same system): fig13c in-process, round
+    robin with the stick-slip plant, by CPU time, with Exudyn's timers; then fig13b's and
+    fig13c's standing force and pose, jointed against carried (the accuracy criteria: 2 %,
+    0.05 mm, 0.05 deg)."""
+    from models.plant.params import load_plant_params
+
+    base = load_plant_params()
+    bristle = base.replace("friction", formulation="bristle")
+    configs = [("stick-slip", base.replace("friction", formulation="stick-slip"), False),
+               ("bristle", bristle, False), ("bristle, carried pads", bristle, True),
+               ("frictionless", base.without_friction(), False),
+               ("frictionless, carried pads", base.without_friction(), True)]
+    cpu, work, last = ({label: [] for label, *_ in configs} for _ in range(3))
+    for _ in range(repeat):
+        for label, pp, carried in configs:
+            steppers = []
+            _, res = _rtf_inprocess("fig13c", 1, plant_params=pp, carried_pads=carried,
+                                    steppers=steppers)
+            cpu[label].append(_rtf_inprocess.cpu)
+            st = steppers[-1]
+            n = round(res["time"][-1] / pp.solver.internal_step)
+            c, tm = st.solver_counters(), st.solver.timer
+            work[label].append((c["newton"] / n, c["jacobians"] / n,
+                                {k: getattr(tm, k) for k in TIMERS}))
+            last[label] = res
+    print("pads on spherical joints against pads carried by the legs, fig13c in-process, round "
+          f"robin, {repeat} rounds, median CPU real-time factor, Newton iterations and "
+          "Jacobians per sub-step, Exudyn's timers (the last round, share of their sum):")
+    for label, *_ in configs:
+        newton, jac, tm = work[label][-1]
+        total = sum(tm.values())
+        print(f"  {label:26s} {statistics.median(cpu[label]):5.2f}x by CPU time, "
+              f"N {newton:.2f} J {jac:.2f}, solver {total:.2f} s: "
+              + ", ".join(f"{k} {100 * v / total:.0f} %" for k, v in tm.items()), flush=True)
+    med = {k: statistics.median(v) for k, v in cpu.items()}
+    print(f"  carried over jointed: bristle {med['bristle, carried pads'] / med['bristle']:.2f}x, "
+          f"frictionless {med['frictionless, carried pads'] / med['frictionless']:.2f}x; "
+          f"bristle over stick-slip {med['bristle'] / med['stick-slip']:.2f}x, carried "
+          f"{med['bristle, carried pads'] / med['stick-slip']:.2f}x")
+    for name in ("fig13b", "fig13c"):
+        if name == "fig13c":
+            runs = [_grid(last["bristle"]), _grid(last["bristle, carried pads"])]
+        else:
+            runs = [_grid(_rtf_inprocess(name, 1, plant_params=bristle, carried_pads=c)[1])
+                    for c in (False, True)]
+        f = [_standing(r) for r in runs]
+        n = min(len(r) for r in runs)
+        dpos = 1e3 * np.abs(runs[1][:n, 4:7] - runs[0][:n, 4:7]).max()
+        dang = math.degrees(np.abs(runs[1][:n, 7:10] - runs[0][:n, 7:10]).max())
+        df = np.abs(runs[1][:n, 1:4] - runs[0][:n, 1:4]).max()
+        print(f"  {name} bristle, standing force jointed {f[0]:.5f} N, carried {f[1]:.5f} N "
+              f"({100 * (f[1] / f[0] - 1):+.4f} %); largest differences over the run: pose "
+              f"{dpos:.5f} mm, {dang:.5f} deg, internal force {df:.4f} N (the sensor's "
+              "quantisation 0.024 N)", flush=True)
+
+
 def profile() -> None:
     """Where the bristle plant's fig13c time goes: Exudyn's solver timers and counters, and
     the Python outside the solver (cProfile's top functions by own time)."""
@@ -239,6 +306,8 @@ def main() -> int:
     ap.add_argument("--profile", action="store_true", help="only the profile, then stop")
     ap.add_argument("--fast-module", action="store_true",
                     help="also the bristle plant with Exudyn's fast module, in child processes")
+    ap.add_argument("--carried-pads", action="store_true",
+                    help="only the pads on joints against the pads carried by the legs, then stop")
     ap.add_argument("--inprocess-only", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--bristle", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -262,6 +331,10 @@ def main() -> int:
     load = os.getloadavg()
     print(f"Exudyn {exudyn.__version__} ({exudyn.__dict__.get('_compiledModuleName')}), "
           f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    if args.carried_pads:
+        carried_pads(args.repeat)
+        print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        return 0
     from models.plant.params import load_plant_params
 
     base = load_plant_params()
