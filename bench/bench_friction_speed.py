@@ -356,10 +356,13 @@ def main() -> int:
     # round robin over the configurations, one run each per round, so that a load that
     # changes during the benchmark falls on all of them alike
     runs = {label: [] for label, *_ in configs}
-    children, modules = [], {"": [], "fast": []}
+    children, own, modules = [], [], {"": [], "fast": []}
     for _ in range(args.repeat):
         if args.baseline is not None:
+            # both sides in a fresh child process: each pays a process's first plant (the
+            # sensor's calibration, the symbolic functions) alike
             children.append(_baseline(args.baseline))
+            own.append((_baseline(None), _baseline(None, bristle=True)))
         if args.fast_module:
             for m in modules:
                 modules[m].append(_baseline(None, m, bristle=True))
@@ -392,13 +395,14 @@ def main() -> int:
     if children:
         base = statistics.median(c["rtf"] for c in children)
         base_cpu = statistics.median(c["cpu"] for c in children)
+        mine, mine_b = (statistics.median(o[k]["cpu"] for o in own) for k in (0, 1))
         print(f"fig13c in-process, the plant of {Path(children[0]['models']).parents[1]} (its "
               f"default formulation, a child process in each round): {base:5.1f}x real time "
-              f"({base_cpu:.1f}x by CPU time); against it this plant's default "
-              f"{rtf_in / base:.2f}x ({cpu_in / base_cpu:.2f}x by CPU time: the figure to "
-              f"trust on a shared machine), its bristle formulation "
-              f"{speeds['bristle'][0] / base:.2f}x ({speeds['bristle'][1] / base_cpu:.2f}x "
-              f"by CPU time; issue 26: >= 3.5x)")
+              f"({base_cpu:.1f}x by CPU time); this plant in child processes of the same "
+              f"rounds: its default {mine:.1f}x, {mine / base_cpu:.2f}x the other's, its bristle "
+              f"formulation {mine_b:.1f}x, {mine_b / base_cpu:.2f}x (by CPU time: the figures "
+              f"to trust; issue 26: >= 3.5x); in this process (after its first plant) "
+              f"{cpu_in / base_cpu:.2f}x and {speeds['bristle'][1] / base_cpu:.2f}x")
     if args.fast_module:
         reg, fast = ([statistics.median(c["cpu"] for c in modules[m]), modules[m][0]["module"]]
                      for m in ("", "fast"))
