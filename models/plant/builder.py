@@ -6,20 +6,24 @@ Built by :func:`build_plant` from the two parameter sets (:mod:`models.parameter
 and joint order as in :mod:`models.kinematics`. What the plant measures is read by
 :mod:`models.plant.readouts`, the only read-out path.
 
-Legs. One ``ObjectKinematicTree`` per leg (minimal coordinates, 5 joints) holds the open
-tree: swing frame (hinged about base edge i) -> proximal link j -> distal link j. Each
-five-bar loop is closed at A_i by a generic joint that constrains only the two in-plane
-translations (the out-of-plane one is identically satisfied by the planar chain: a full
-revolute or spherical closure would be redundant). The tip of distal link 1 carries a
-spherical joint to the corner pad of the plate, a point-mass node. The same system without
-the joints (``build_plant(carried_pads=True)``, spring plate): a point mass on a spherical
-joint is that mass carried rigidly by the link (it has no rotational inertia), so the pad's
-mass joins the link's mass properties and the slit flexures and hub mount act on the link's
-tip marker: 9 coordinates and 9 constraint equations fewer, the same motion to the Newton
-tolerance (tests/test_plant_pads.py). It is not the default because it is slower in Exudyn
-1.13: every connector on a kinematic-tree marker evaluates the whole tree (6 x 6 spatial
-transforms of its 5 links) for its residual and again for its Jacobian, and the carried pads
-put 9 such marker evaluations (3 flexures x 2, 3 mounts) where the joints had 3
+Legs. Each leg's open tree, swing frame (hinged about base edge i) -> proximal link j ->
+distal link j, is two ``ObjectKinematicTree``s of 3 joints, one per branch j, the second on
+a massless copy of the swing frame whose angle a coordinate constraint holds equal to the
+first's (the same system as one tree of 5 joints, ``build_plant(split_legs=False)``, to
+round-off; 1.1-1.2x faster, because every marker on a tree evaluates its whole tree and the
+closures and joints below use 3 tree markers per leg). Each five-bar loop is closed at A_i
+by a generic joint that constrains only the two in-plane translations (the out-of-plane one
+is identically satisfied by the planar chain: a full revolute or spherical closure would be
+redundant). The tip of distal link 1 carries a spherical joint to the corner pad of the
+plate, a point-mass node. The same system without the joints
+(``build_plant(carried_pads=True)``, spring plate): a point mass on a spherical joint is
+that mass carried rigidly by the link (it has no rotational inertia), so the pad's mass
+joins the link's mass properties and the slit flexures and hub mount act on the link's tip
+marker: 9 coordinates and 9 constraint equations fewer, the same motion to the Newton
+tolerance (tests/test_plant_reformulations.py). It is not the default because it is slower
+in Exudyn 1.13: every connector on a kinematic-tree marker evaluates the whole tree (6 x 6
+spatial transforms of its links) for its residual and again for its Jacobian, and the
+carried pads put 9 such marker evaluations (3 flexures x 2, 3 mounts) where the joints had 3
 (bench/bench_friction_speed.py --carried-pads).
 
 Drives. Every geared joint has a rotor coordinate (reflected rotor inertia), a gear between
@@ -75,9 +79,6 @@ from .gear import GAP_STIFFNESS_FRACTION, dead_zone_force, symbolic_clip
 from .params import PlantParams
 
 _Z = np.array([0.0, 0.0, 1.0])
-#: leg tree and tree coordinate of each of the 9 joints (theta_11, ..., phi_3)
-KT_LEG = np.array([0, 0, 1, 1, 2, 2, 0, 1, 2])
-KT_INDEX = np.array([1, 3, 1, 3, 1, 3, 0, 0, 0])  # coordinate within the leg's tree
 
 
 @dataclass
@@ -92,8 +93,11 @@ class PlantHandles:
     #: joints with a gearhead (rotor, gear, friction): the driven ones first, in order, then
     #: the unpowered swings of a non-redundant plant
     geared: tuple[int, ...] = ()
-    nKT: list = field(default_factory=list)  # one kinematic tree per leg
+    nKT: list = field(default_factory=list)  # the legs' kinematic trees (_add_legs)
     oKT: list = field(default_factory=list)
+    #: (tree, coordinate in it) (9,), (9,) of the joints theta_11, ..., phi_3 in nKT
+    kt_joints: tuple = ()
+    oSwingCouplings: list = field(default_factory=list)  # split trees: swing angles equal
     nRotors: list = field(default_factory=list)  # per geared joint
     oServos: list = field(default_factory=list)  # per driven joint
     oGears: list = field(default_factory=list)  # per geared joint
@@ -204,7 +208,8 @@ def index_plate(mbs, plate) -> None:
 def index_coordinates(mbs, h: PlantHandles) -> None:
     """Coordinate indices of links, rotors and pads (after ``mbs.Assemble()``)."""
     kt0 = [mbs.GetNodeODE2Index(n) for n in h.nKT]
-    h.i_link = np.array([kt0[KT_LEG[k]] + KT_INDEX[k] for k in range(9)], dtype=int)
+    leg, index = h.kt_joints
+    h.i_link = np.array([kt0[leg[k]] + index[k] for k in range(9)], dtype=int)
     h.i_rotor = np.array([mbs.GetNodeODE2Index(n) for n in h.nRotors], dtype=int)
     index_plate(mbs, h.plate)
 
@@ -359,38 +364,80 @@ def _tree_coordinates(p: Params, pose, q: np.ndarray) -> np.ndarray:
     return out
 
 
+def _add_tree(mbs, links: list, q: list, gravity: bool) -> tuple[int, int]:
+    """An ObjectKinematicTree of RevoluteZ joints over ``links`` [(parent within the tree or
+    -1, rotation, offset, COM, inertia about the COM, mass)] at coordinates ``q``."""
+    n = len(links)
+    nKT = mbs.AddNode(ei.NodeGenericODE2(
+        referenceCoordinates=[0.0] * n, initialCoordinates=list(map(float, q)),
+        initialCoordinates_t=[0.0] * n, numberOfODE2Coordinates=n))
+    parents, rots, offs, coms, inertias, masses = zip(*links, strict=True)
+    oKT = mbs.AddObject(ei.ObjectKinematicTree(
+        nodeNumber=nKT, jointTypes=[exu.JointType.RevoluteZ] * n, linkParents=list(parents),
+        jointTransformations=exu.Matrix3DList([np.asarray(r, float) for r in rots]),
+        jointOffsets=exu.Vector3DList([list(map(float, o)) for o in offs]),
+        linkCOMs=exu.Vector3DList([list(map(float, c)) for c in coms]),
+        linkInertiasCOM=exu.Matrix3DList([np.asarray(j, float) for j in inertias]),
+        linkMasses=list(map(float, masses)),
+        gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0]))
+    return nKT, oKT
+
+
+#: (tree, coordinate) of the 9 joints (theta_11, ..., phi_3) in the trees h.nKT: one 5-link
+#: tree per leg, or (split) the legs' trees of branch 1, then those of branch 2
+KT_JOINTS = {False: (np.array([0, 0, 1, 1, 2, 2, 0, 1, 2]), np.array([1, 3, 1, 3, 1, 3, 0, 0, 0])),
+             True: (np.array([0, 3, 1, 4, 2, 5, 0, 1, 2]), np.array([1, 1, 1, 1, 1, 1, 0, 0, 0]))}
+
+
 def _add_legs(mbs, p: Params, pose, q0: np.ndarray, gravity: bool, h: PlantHandles,
-              pad_mass: float = 0.0) -> tuple[list, PadKinematics]:
-    """One kinematic tree per leg (a marker on a tree evaluates the whole tree, so three small
-    trees are cheaper than one), the loop closures, ``pad_mass`` [kg] carried at the tip of
-    distal link 1; returns that tip's markers and the tips' kinematics."""
+              pad_mass: float = 0.0, split: bool = True) -> tuple[list, PadKinematics]:
+    """The legs' kinematic trees, the loop closures, ``pad_mass`` [kg] carried at the tip of
+    distal link 1; returns that tip's markers and the tips' kinematics.
+
+    A marker on a tree evaluates the whole tree, so small trees are cheap: one per leg, not
+    one for all, and (``split``) two per leg: swing frame -> proximal 1 -> distal 1, and a
+    massless copy of the swing frame -> proximal 2 -> distal 2, the two swing angles held
+    equal by a coordinate constraint (the same system: the copy carries no inertia)."""
     coords = _tree_coordinates(p, pose, q0)
     l2 = p.geometry.distal_length
-    tips, chain = [], ([], [])
+    tips, chain, second = [], ([], []), []
     for i in range(3):
         parents, rots, offs, coms, inertias, masses = _leg_tree(p, i, pad_mass)
         chain[0].append(rots[:3])
         chain[1].append(offs[:3])
-        nKT = mbs.AddNode(ei.NodeGenericODE2(
-            referenceCoordinates=[0.0] * 5, initialCoordinates=list(coords[5 * i:5 * i + 5]),
-            initialCoordinates_t=[0.0] * 5, numberOfODE2Coordinates=5))
-        oKT = mbs.AddObject(ei.ObjectKinematicTree(
-            nodeNumber=nKT, jointTypes=[exu.JointType.RevoluteZ] * 5,
-            linkParents=[k - 5 * i if k >= 0 else -1 for k in parents],
-            jointTransformations=exu.Matrix3DList([np.asarray(r, float) for r in rots]),
-            jointOffsets=exu.Vector3DList([list(map(float, o)) for o in offs]),
-            linkCOMs=exu.Vector3DList([list(map(float, c)) for c in coms]),
-            linkInertiasCOM=exu.Matrix3DList(inertias), linkMasses=masses,
-            gravity=[0.0, 0.0, -GRAVITY] if gravity else [0.0, 0.0, 0.0]))
-        h.nKT.append(nKT)
-        h.oKT.append(oKT)
+        links = list(zip([k - 5 * i if k >= 0 else -1 for k in parents], rots, offs, coms,
+                         inertias, masses, strict=True))
+        q = coords[5 * i:5 * i + 5]
+        if not split:
+            nKT, oKT = _add_tree(mbs, links, q, gravity)
+            h.nKT.append(nKT)
+            h.oKT.append(oKT)
+            trees, branch2 = (oKT, oKT), 4
+        else:
+            nA, oA = _add_tree(mbs, links[:3], q[:3], gravity)
+            swing = (-1, rots[0], offs[0], [0.0, 0.0, 0.0], np.zeros((3, 3)), 0.0)
+            nB, oB = _add_tree(mbs, [swing, (0,) + links[3][1:], (1,) + links[4][1:]],
+                               [q[0], q[3], q[4]], gravity)
+            h.nKT.append(nA)
+            h.oKT.append(oA)
+            second.append((nB, oB))
+            h.oSwingCouplings.append(mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[
+                mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
+                for n in (nA, nB)])))
+            trees, branch2 = (oA, oB), 2
         m1, m2 = (mbs.AddMarker(ei.MarkerKinematicTreeRigid(
-            objectNumber=oKT, linkNumber=k, localPosition=[l2, 0.0, 0.0])) for k in (2, 4))
+            objectNumber=o, linkNumber=k, localPosition=[l2, 0.0, 0.0]))
+            for o, k in zip(trees, (2, branch2), strict=True))
         h.oClosures.append(mbs.AddObject(ei.ObjectJointGeneric(
             markerNumbers=[m1, m2], constrainedAxes=[1, 1, 0, 0, 0, 0])))
         h.mTips.append((m1, m2))
         tips.append(m1)
-    return tips, PadKinematics(h.nKT, chain[0], chain[1], l2)
+    kinematics = PadKinematics(h.nKT[:3], chain[0], chain[1], l2)
+    for n, o in second:
+        h.nKT.append(n)
+        h.oKT.append(o)
+    h.kt_joints = KT_JOINTS[split]
+    return tips, kinematics
 
 
 #: symbolic spring forces by (kind, constants): shared by every plant of the process. Exudyn
@@ -481,9 +528,10 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
 def _add_drives(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
     """A gearhead on every geared joint, with its servo if the joint is driven."""
     mGround = _ground_coordinate(mbs)
+    leg, index = h.kt_joints
     for k in h.geared:
         setpoint = float(h.q0[k] - h.offsets[k]) if k in h.driven else None
-        add_gearhead(mbs, p, pp, h, mGround, (h.nKT[KT_LEG[k]], int(KT_INDEX[k])),
+        add_gearhead(mbs, p, pp, h, mGround, (h.nKT[leg[k]], int(index[k])),
                      float(h.q0[k]), setpoint)
 
 
@@ -497,9 +545,10 @@ def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
     esym = exu.symbolic
     zero = esym.Real(0.0)
     mGround = _ground_coordinate(mbs)
+    leg, index = h.kt_joints
     for k, (lo, hi) in enumerate(joint_ranges(p)):
-        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[KT_LEG[k]],
-                                                   coordinate=int(KT_INDEX[k])))
+        mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[leg[k]],
+                                                   coordinate=int(index[k])))
         o = mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[mGround, mL],
                                                     stiffness=st.stiffness, damping=st.damping))
 
@@ -515,14 +564,15 @@ def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
 def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None,
                 payload_mass: float | None = None, gravity: bool = True,
                 offsets=None, link_gravity: bool | None = None,
-                carried_pads: bool = False) -> tuple:
+                carried_pads: bool = False, split_legs: bool = True) -> tuple:
     """Build the plant assembled at ``pose`` (default nominal) from its IK solution.
 
     ``payload_mass`` [kg] defaults to the parameter set's; ``offsets`` (9,) [rad] the encoder
     zero offsets, default :func:`calibration_offsets`. ``link_gravity`` (default: ``gravity``)
     switches the legs' own weight separately, for comparisons with the plate statics.
     ``carried_pads`` (spring plate): the legs carry the pads, no pad nodes and no spherical
-    joints (the same system, see the module docstring).
+    joints (the same system, see the module docstring). ``split_legs``: two kinematic trees
+    per leg (the default), else one (the same system, for comparison: :func:`_add_legs`).
     Servo targets start at the IK joints, the gearheads sticking.
     Returns ``(SC, mbs, PlantHandles)``; the system is assembled (``mbs.Assemble()``).
     Raises ValueError for a payload outside [0, payload_max_kg] or a bad offsets shape.
@@ -545,7 +595,7 @@ def build_plant(p: Params, pp: PlantParams, *, redundant: bool = True, pose=None
     g_links = gravity if link_gravity is None else link_gravity
     carried = pp.plate.plate == "springs" and carried_pads
     m_pad = pp.plate.pad_mass if carried else 0.0
-    tips, kinematics = _add_legs(mbs, p, pose, q0, g_links, h, m_pad)
+    tips, kinematics = _add_legs(mbs, p, pose, q0, g_links, h, m_pad, split_legs)
     h.plate = add_plate(mbs, p, pp, pose, m_pay, gravity,
                         legs=(tips, kinematics) if carried else None)
     if carried and gravity != g_links:  # the pads' weight is the plate's, not the legs'

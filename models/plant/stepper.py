@@ -79,17 +79,19 @@ class PlantSolverError(ModelError, RuntimeError):
 
 class PlantStepper:
     """The plant advanced by communication steps; inputs held constant over a step.
-    ``carried_pads``: :func:`~models.plant.builder.build_plant`'s (the same system, slower)."""
+    ``carried_pads``, ``split_legs``: :func:`~models.plant.builder.build_plant`'s (the same
+    system)."""
 
     def __init__(self, params: Params | None = None, plant_params: PlantParams | None = None,
                  redundant: bool = True, pose=None, payload_mass: float | None = None,
                  gravity: bool = True, offsets=None, internal_step: float | None = None,
-                 carried_pads: bool = False):
+                 carried_pads: bool = False, split_legs: bool = True):
         self.p = load_params() if params is None else params
         self.pp = load_plant_params() if plant_params is None else plant_params
         self.SC, self.mbs, self.h = build_plant(self.p, self.pp, redundant=redundant, pose=pose,
                                                 payload_mass=payload_mass, gravity=gravity,
-                                                offsets=offsets, carried_pads=carried_pads)
+                                                offsets=offsets, carried_pads=carried_pads,
+                                                split_legs=split_legs)
         self.dt = self.pp.solver.internal_step if internal_step is None else float(internal_step)
         fld = field("solver", "internal_step_ms")  # the range of plant.toml's key
         if not fld.lo <= self.dt / fld.factor <= fld.hi:

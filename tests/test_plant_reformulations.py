@@ -1,5 +1,8 @@
-"""The spring plate's pads carried by the legs (models.plant.builder.build_plant
-carried_pads=True) are the same system as pads on spherical joints: a point mass on a
+"""Exact reformulations of the plant (models.plant.builder.build_plant): the legs as two
+kinematic trees each (the default) or one, and the spring plate's pads carried by the legs
+(carried_pads=True) or on spherical joints (the default).
+
+The pads carried by the legs are the same system as pads on spherical joints: a point mass on a
 spherical joint has no rotational inertia, so the joint's rotations move nothing and the mass
 rides rigidly on the link's tip. Checked at rest (the static start, against models.statics'
 weight balance, and with the legs' weight off) and in motion (tight Newton tolerance: the two
@@ -87,3 +90,25 @@ def test_carried_pads_move_like_jointed_pads():
     assert np.abs(np.abs(a[:, 6:]).max()) > 1.0  # the motion does load the sensor
     legs = runs[0][15][9:], runs[1][15][9:]
     assert np.abs(legs[1] - legs[0]).max() < 1e-4 * np.abs(legs[0]).max(), legs
+
+
+def test_two_trees_per_leg_move_like_one():
+    """Each leg as two 3-joint trees, the second on a massless swing frame held to the
+    first's angle (the default), against one 5-joint tree: the same motion to round-off."""
+    runs = []
+    for split in (False, True):
+        st = PlantStepper(plant_params=TIGHT, payload_mass=1.0, split_legs=split)
+        assert st.settled
+        q, rows = st.h.q0.copy(), []
+        for _ in range(30):
+            q = q + np.radians(0.05) * np.array([1, -1, 0.5, 0, 0, 0.3, 0, 0.2, -0.1])
+            st.set_targets(q)
+            st.step(0.01)
+            rows.append(np.concatenate([st.pose(), st.internal_forces(False),
+                                        st.joint_angles(), st.joint_torques()]))
+        runs.append(np.array(rows))
+    assert len(st.h.nKT) == 6 and len(st.h.oSwingCouplings) == 3
+    d = np.abs(runs[1] - runs[0])
+    assert d[:, :3].max() < 1e-12 and d[:, 3:6].max() < 1e-11, d.max(axis=0)  # m, rad
+    assert d[:, 6:9].max() < 1e-8 and d[:, 9:18].max() < 1e-11, d.max(axis=0)  # N, rad
+    assert d[:, 18:].max() < 1e-8, d.max(axis=0)  # N m
