@@ -361,7 +361,7 @@ def main() -> int:
         if args.baseline is not None:
             # both sides in a fresh child process: each pays a process's first plant (the
             # sensor's calibration, the symbolic functions) alike
-            children.append(_baseline(args.baseline))
+            children.append((_baseline(args.baseline), _baseline(args.baseline, bristle=True)))
             own.append((_baseline(None), _baseline(None, bristle=True)))
         if args.fast_module:
             for m in modules:
@@ -393,16 +393,18 @@ def main() -> int:
           f"<= 10 %: {100 * (cb / cfb - 1):+.1f} % {'holds' if cb / cfb - 1 <= 0.10 else 'fails'}")
     rtf_in, cpu_in = speeds[load_plant_params().friction.formulation][:2]
     if children:
-        base = statistics.median(c["rtf"] for c in children)
-        base_cpu = statistics.median(c["cpu"] for c in children)
+        base = statistics.median(c[0]["rtf"] for c in children)
+        base_cpu, base_b = (statistics.median(c[k]["cpu"] for c in children) for k in (0, 1))
         mine, mine_b = (statistics.median(o[k]["cpu"] for o in own) for k in (0, 1))
-        print(f"fig13c in-process, the plant of {Path(children[0]['models']).parents[1]} (its "
-              f"default formulation, a child process in each round): {base:5.1f}x real time "
-              f"({base_cpu:.1f}x by CPU time); this plant in child processes of the same "
-              f"rounds: its default {mine:.1f}x, {mine / base_cpu:.2f}x the other's, its bristle "
-              f"formulation {mine_b:.1f}x, {mine_b / base_cpu:.2f}x (by CPU time: the figures "
-              f"to trust; issue 26: >= 3.5x); in this process (after its first plant) "
-              f"{cpu_in / base_cpu:.2f}x and {speeds['bristle'][1] / base_cpu:.2f}x")
+        print(f"fig13c in-process, the plant of {Path(children[0][0]['models']).parents[1]} (a "
+              f"child process in each round): its default formulation {base:5.1f}x real time "
+              f"({base_cpu:.1f}x by CPU time), its bristle formulation {base_b:.1f}x by CPU "
+              f"time; this plant in child processes of the same rounds, by CPU time (the "
+              f"figures to trust): its default {mine:.1f}x, {mine / base_cpu:.2f}x the other's "
+              f"default, its bristle formulation {mine_b:.1f}x, {mine_b / base_b:.2f}x the "
+              f"other's bristle and {mine_b / base_cpu:.2f}x its default (issue 26: >= 3.5x); "
+              f"in this process (after its first plant) {cpu_in / base_cpu:.2f}x and "
+              f"{speeds['bristle'][1] / base_cpu:.2f}x the other's default")
     if args.fast_module:
         reg, fast = ([statistics.median(c["cpu"] for c in modules[m]), modules[m][0]["module"]]
                      for m in ("", "fast"))
