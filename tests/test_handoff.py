@@ -67,6 +67,19 @@ def run_host(cmd, cwd, done) -> subprocess.CompletedProcess:
                          f"{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
 
 
+@pytest.mark.parametrize("coupling", ["gauss-seidel", "jacobi"])
+def test_the_controllers_first_sample_is_the_plants_start_measurement(fmus, coupling):
+    """Our master passes the initial unknowns on in Initialization Mode (as ecos does, and
+    the single FMU through its initialization order): the controller's sample at t = 0 is
+    the correction of the plant's start measurement, dP_i = f_i / k_i, not of 0 N."""
+    sc = dataclasses.replace(short(coupling), end_time_s=0.04)
+    res = ours(sc, fmus)
+    for i in (1, 2, 3):
+        f0 = res[f"plant.f_i{i}"][0]
+        assert abs(f0) > 1.0
+        assert res[f"ctrl.dP_i{i}"][0] == pytest.approx(f0 / (sc.k_i_n_per_mm * 1e3), rel=1e-12)
+
+
 def test_cli_exports_both_and_runs_the_package_as_the_scenario(fmus, tmp_path, capsys):
     toml = tmp_path / "fig13c_short.toml"
     src = load_scenario("fig13c").source

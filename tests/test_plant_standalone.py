@@ -146,3 +146,27 @@ def test_instantiate_free_cycles_do_not_leak_in_the_host(plant, cycles, mode):
     grown = int(res.stdout.split()[-1])
     assert grown < cycles, f"RSS grew by {grown} kB over {cycles} cycles ({mode})"
 
+
+@pytest.mark.parametrize("form, version", [("slim", 2), ("slim", 3), ("standalone", 2),
+                                           ("standalone", 3)])
+def test_outputs_in_initialization_mode_are_the_plant_at_its_start(plant, plant3, form,
+                                                                   version):
+    """FMI lets a host read the outputs (initial unknowns) in initialization mode: they are
+    the plant's at its start, the values after ExitInitializationMode (not 0.0), also after
+    a parameter changed there."""
+    from fmus.plant.build import ensure_plant_fmu
+    from models.signals import INTERNAL, JOINTS, POSE
+
+    names = [*JOINTS, *INTERNAL, *POSE, *(f"tau_{j}" for j in JOINTS)]
+    fmu = ensure_plant_fmu(fmi_version=version) if form == "slim" else (
+        plant if version == 2 else plant3)
+    with FMUSlave(fmu, "init") as s:
+        assert s.enter_initialization() == OK
+        first = s.get_reals(names)
+        assert s.set(z0_m=0.09) == OK
+        moved = s.get_reals(names)
+        assert s.exit_initialization() == OK
+        after = s.get_reals(names)
+    assert moved == after
+    assert abs(moved[names.index("z")] - 0.09) < 1e-3 and abs(first[names.index("z")]) > 0.05
+    assert min(abs(f) for f in first[9:12]) > 1.0  # the internal forces of the start pose

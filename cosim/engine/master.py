@@ -20,8 +20,10 @@ External inputs (the scenario's trajectories) are functions of time, named as th
 a pseudo-component ``inputs`` (a connection ``inputs.r -> ctrl.r``). They obey the coupling
 rule like any component: in Gauss-Seidel they are evaluated at ``t_k`` before the components
 step; in Jacobi a component sees the value of ``t_k - h`` (as in fmpy's SSP simulation).
-Values on connections start from the FMUs' outputs after initialisation and the inputs at 0
-(``initial="fmu"``) or from zero (``initial="zero"``, the convention of fmpy's SSP simulation).
+With ``initial="fmu"`` the connections pass values on in Initialization Mode too (FMI's
+initial unknowns, as ecos does: :meth:`Master._initialization_pass`), and start from the FMUs'
+outputs after initialisation and the inputs at 0; with ``initial="zero"`` (the convention of
+fmpy's SSP simulation) nothing is passed on in Initialization Mode and they start from zero.
 
 Every grid point records the chosen variables (after the step, at ``t_k + h``) into a numpy
 structured array. A failing FMI call raises :class:`CosimError` naming the component, the
@@ -142,7 +144,8 @@ def _variable(s: FMUSlave, name: str) -> str:
 
 
 def _open(comp: Component, start_time: float, stop_time: float) -> FMUSlave:
-    """The component's FMU instantiated and initialized with its parameters."""
+    """The component's FMU instantiated, in Initialization Mode, with its parameters set
+    (:func:`_exit_initialization` ends it)."""
     path = Path(comp.fmu)
     if not path.is_file():
         raise CosimError(f"component {comp.name!r}: FMU file {path} does not exist")
@@ -163,12 +166,15 @@ def _open(comp: Component, start_time: float, stop_time: float) -> FMUSlave:
         for name, value in comp.parameters.items():
             _call(s, "initialize", f"{fmi}Set of {name}", start_time, s.set_vr,
                   s.vr[_variable(s, name)], s.type[name], value)
-        _call(s, "initialize", f"{fmi}ExitInitializationMode", start_time,
-              s.exit_initialization)
     except BaseException:
         _close(s)
         raise
     return s
+
+
+def _exit_initialization(s: FMUSlave, start_time: float) -> None:
+    _call(s, "initialize", f"fmi{s.version}ExitInitializationMode", start_time,
+          s.exit_initialization)
 
 
 def _batches(s: FMUSlave, names: Sequence[str]) -> list[Batch]:
@@ -282,6 +288,10 @@ class Master:
                     if interrupted:
                         raise RunInterrupted("interrupted while the FMUs were instantiated", 0.0)
                 plan = self._plan(slaves, record)
+                if self.initial == "fmu":
+                    self._initialization_pass(plan, slaves, inputs)
+                for c in self.components:
+                    _exit_initialization(slaves[c.name], 0.0)
                 self.timing["setup"] = perf_counter() - t_start  # instantiation, initialization
                 values = np.array([self._initial_value(src, slaves, inputs)
                                    for src in plan.sources])
@@ -330,6 +340,31 @@ class Master:
                 raise ValueError(f"recorded variable {ref!r}: unknown component")
         signals = [(index[src], _split(src)[1]) for src in sources if _split(src)[0] == INPUTS]
         return _Plan(sources, ins, outs, recs, signals)
+
+    def _initialization_pass(self, plan, slaves, inputs) -> None:
+        """The connections' values passed on in Initialization Mode, where FMI lets a host
+        read the outputs (initial unknowns) and set the inputs, as ecos does: every source's
+        output read, then every input set from it, again until no value changes (at most one
+        round per component, ecos's count; a loop without feedthrough at the start, like
+        plant -> controller -> plant, settles in two). So each component leaves
+        initialization from its partners' start values: the controller's sample at t = 0
+        from the plant's start measurement and the trajectory's start."""
+        values = np.zeros(len(plan.sources))
+        for i, var in plan.signals:
+            values[i] = inputs[var](0.0)
+        for k in range(len(self.components)):
+            before = values.copy()
+            for name, s in slaves.items():
+                batch, dst = plan.outs[name]
+                if len(dst):
+                    got = np.empty(len(dst))
+                    _get(s, batch, got, 0.0)
+                    values[dst] = got
+            if k and np.array_equal(before, values):
+                return
+            for name, s in slaves.items():
+                batch, src = plan.ins[name]
+                _set(s, batch, values[src], 0.0)
 
     def _initial_value(self, src, slaves, inputs):
         if self.initial == "zero":

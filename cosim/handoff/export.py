@@ -108,13 +108,14 @@ def container_fmu(path: Path, components: Sequence[Component],
                         auto_parameter=False, auto_local=False)
     for c in components:  # a damaged FMU is one line here, not a zipfile traceback inside
         check_fmu(c.fmu, f"component {c.name!r}: FMU {c.fmu}")
+    held = held_inputs(components, connections)
     with tempfile.TemporaryDirectory(prefix="container-") as tmp:
         work = Path(tmp)
         for c in components:
             # the file's stem names the container's local variables: "<component>.<variable>"
             dest = work / f"{c.name}.fmu"
-            if abs(c.step - h) > 1e-12 * h:
-                wrap(c.fmu, c.step, dest)
+            if abs(c.step - h) > 1e-12 * h or held[c.name]:
+                wrap(c.fmu, c.step, dest, hold=held[c.name])
             else:
                 shutil.copy2(c.fmu, dest)
             node.add_fmu(dest.name)
@@ -136,14 +137,75 @@ def container_fmu(path: Path, components: Sequence[Component],
                               f"system: {exc}") from exc
         finally:
             toolbox.setLevel(level)
-        finish_container(work / path.name, components, record, stop_time, description)
+        finish_container(work / path.name, components, record, stop_time, description,
+                         connections)
         path.parent.mkdir(parents=True, exist_ok=True)
         write_file(path, lambda tmp: shutil.copyfile(work / path.name, tmp))  # whole or none
     return path
 
 
+#: components whose outputs at the start are their start state's, whatever their inputs
+#: (no feedthrough in Initialization Mode): the plant's measurement, pose and angles
+NO_INITIAL_FEEDTHROUGH = ("plant",)
+
+
+def initialization_order(components: Sequence[Component],
+                         connections: Sequence[Connection]) -> list[str]:
+    """The order in which the container initializes its FMUs: each one gets its inputs from
+    those before it, leaves Initialization Mode and gives its outputs to those after it. The
+    links into a component of :data:`NO_INITIAL_FEEDTHROUGH` make no dependency, so the
+    loop controller -> plant -> controller is cut before the plant, not (as the toolbox cuts
+    a loop) before its first component: the controller's first sample then sees the plant's
+    start measurement, as in our master and ecos, which pass the values on in
+    Initialization Mode. Between independent components, the system's order decides."""
+    names = [c.name for c in components]
+    before = {n: set() for n in names}
+    for con in connections:
+        (src, _), (dst, _) = _split(con.src), _split(con.dst)
+        if src in before and dst in before and src != dst and dst not in NO_INITIAL_FEEDTHROUGH:
+            before[dst].add(src)
+    order: list[str] = []
+    while len(order) < len(names):
+        ready = [n for n in names if n not in order and before[n] <= set(order)]
+        if not ready:
+            raise ExportError(f"the components {sorted(set(names) - set(order))} depend on "
+                              f"each other in initialization mode (a loop of links)")
+        order.append(ready[0])
+    return order
+
+
+def held_inputs(components: Sequence[Component], connections: Sequence[Connection]
+                ) -> dict[str, tuple[str, ...]]:
+    """Per component, its inputs fed by a component initialized after it: the container
+    sets them from its local variables, still 0, before the component leaves Initialization
+    Mode; the multi-rate adapter holds them until the first step (the plant's joint targets)."""
+    order = initialization_order(components, connections)
+    held: dict[str, list[str]] = {c.name: [] for c in components}
+    for con in connections:
+        (src, _), (dst, var) = _split(con.src), _split(con.dst)
+        if src in held and dst in held and order.index(src) > order.index(dst):
+            held[dst].append(var)
+    return {name: tuple(v) for name, v in held.items()}
+
+
+def _set_initialization_order(txt: str, order: Sequence[str]) -> str:
+    """container.txt with its initialization order line replaced by ``order`` (names)."""
+    lines = txt.split("\n")
+    head = lines.index("# NB of embedded FMU's")
+    at = lines.index("# Initialization order of the embedded FMU's")
+    n = sum(map(int, lines[head + 1].split()))  # co-simulation and model-exchange FMUs
+    # each FMU: "<file> <FMI version> <event mode>", its identifier, its GUID
+    files = [ln.split()[0] for ln in lines[head + 2:head + 2 + 3 * n:3]]
+    rank = {Path(f).stem: i for i, f in enumerate(files)}
+    if sorted(rank) != sorted(order):
+        raise ExportError(f"the container lists the FMUs {files}, not {list(order)}")
+    lines[at + 1] = " ".join(str(rank[n]) for n in order)
+    return "\n".join(lines)
+
+
 def finish_container(fmu: Path, components: Sequence[Component], record: Sequence[str],
-                     stop_time: float | None = None, description: str | None = None) -> None:
+                     stop_time: float | None = None, description: str | None = None,
+                     connections: Sequence[Connection] = ()) -> None:
     """The container's model description completed, in place:
 
     * every recorded variable an output, the coupled ones too (the container declares them
@@ -152,7 +214,8 @@ def finish_container(fmu: Path, components: Sequence[Component], record: Sequenc
     * the unit of each variable that has one in its component's FMU, with the definitions;
     * the default experiment's stop time ``stop_time`` (the scenario's), a description;
     * nothing of the machine or the moment: no generation time, no user name as author,
-      the GUID (instantiation token) a hash of the rest, every zip entry at a fixed time.
+      the GUID (instantiation token) a hash of the rest, every zip entry at a fixed time;
+    * with ``connections``, the initialization order of :func:`initialization_order`.
     """
     import hashlib
     import uuid
@@ -171,6 +234,10 @@ def finish_container(fmu: Path, components: Sequence[Component], record: Sequenc
                 units[f"{c.name}.{v.name}"] = v.unit
     with zipfile.ZipFile(fmu) as z:
         entries = {n: z.read(n) for n in z.namelist()}
+    if connections:
+        txt = "resources/container.txt"
+        entries[txt] = _set_initialization_order(
+            entries[txt].decode(), initialization_order(components, connections)).encode()
     root = etree.fromstring(entries["modelDescription.xml"])
     v2 = root.get("fmiVersion") == "2.0"
     variables = list(root.find("ModelVariables"))

@@ -6,7 +6,8 @@ co-simulation FMU of it around an FMI 2.0 co-simulation FMU and its communicatio
 
     modelDescription.xml           the inner FMU's, with the adapter's identifier and GUID
     binaries/linux64/MultiRate.so
-    resources/multirate.txt        inner identifier, inner GUID, step H, the adapter's GUID
+    resources/multirate.txt        inner identifier, inner GUID, step H, the adapter's GUID,
+                                   the value references of the held inputs
     resources/inner/               the inner FMU, unpacked
 
 The adapter exists for the FMU container (:mod:`cosim.handoff.export`), which steps every embedded
@@ -57,15 +58,17 @@ def ensure_adapter(out_dir: str | Path | None = None, force: bool = False) -> Pa
     return lib
 
 
-def adapter_guid(inner_guid: str, step: float) -> str:
-    d = hashlib.sha256(f"{inner_guid}\0{step!r}".encode()).hexdigest()
+def adapter_guid(inner_guid: str, step: float, hold=()) -> str:
+    held = "".join(f"\0{vr}" for vr in hold)  # none: the GUID of an adapter without
+    d = hashlib.sha256(f"{inner_guid}\0{step!r}{held}".encode()).hexdigest()
     return f"{{{d[:8]}-{d[8:12]}-{d[12:16]}-{d[16:20]}-{d[20:32]}}}"
 
 
-def wrap(fmu: str | Path, step: float, dest: str | Path, out_dir: str | Path | None = None
-         ) -> Path:
+def wrap(fmu: str | Path, step: float, dest: str | Path, out_dir: str | Path | None = None,
+         hold: tuple[str, ...] = ()) -> Path:
     """``dest``: an FMU that steps ``fmu`` (FMI 2.0 CS) every ``step`` seconds, whatever the
-    importer's step that divides it."""
+    importer's step that divides it. The Real inputs ``hold`` (names), set in Initialization
+    Mode, reach ``fmu`` at its first step unless set again before it (multirate.c)."""
     fmu, dest = Path(fmu), Path(dest)
     lib = ensure_adapter(out_dir)
     with zipfile.ZipFile(fmu) as z:
@@ -78,9 +81,15 @@ def wrap(fmu: str | Path, step: float, dest: str | Path, out_dir: str | Path | N
         with tempfile.TemporaryDirectory(prefix="multirate-") as tmp:
             work = Path(tmp)
             z.extractall(work / "resources" / "inner")
-            guid = adapter_guid(inner_guid, step)
+            vrs = {v.get("name"): v.get("valueReference")
+                   for v in root.find("ModelVariables") if v.find("Real") is not None}
+            missing = [n for n in hold if n not in vrs]
+            if missing:
+                raise BuildError(f"{fmu.name}: no Real variables {missing} to hold")
+            guid = adapter_guid(inner_guid, step, [vrs[n] for n in hold])
             (work / "resources" / "multirate.txt").write_text(
-                f"{inner_id} {inner_guid} {step!r} {guid}\n", encoding="utf-8")
+                " ".join([inner_id, inner_guid, repr(step), guid, *(vrs[n] for n in hold)])
+                + "\n", encoding="utf-8")
             root.set("guid", guid)
             root.set("description", f"{root.get('description') or inner_id} (stepped every "
                                     f"{step:g} s by the multi-rate adapter)")

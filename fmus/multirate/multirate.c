@@ -12,9 +12,15 @@
  *
  * Every other call goes to the inner FMU unchanged (inputs set between windows reach it; the
  * latest before a window's start is the one its step uses). resources/multirate.txt gives
- * the inner FMU's model identifier, its GUID, H and the adapter's own GUID. Misuse (a step
- * that crosses a window's end, a communication point off the grid, a missing inner FMU, FMU
- * state copies) is an error with a message; the inner FMU's own checks stay in place.
+ * the inner FMU's model identifier, its GUID, H and the adapter's own GUID, then optionally
+ * the value references of held inputs (Real): set in Initialization Mode, they reach the
+ * inner FMU at its first step, unless set again before it. The FMU container sets every
+ * linked input from its local variables before it lets an FMU leave Initialization Mode,
+ * and those of a loop's first FMU are still 0 there (the plant takes a joint target of
+ * 0 rad as out of range): held, they are replaced by the container's first real values.
+ * Misuse (a step that crosses a window's end, a communication point off the grid, a
+ * missing inner FMU, FMU state copies) is an error with a message; the inner FMU's own
+ * checks stay in place.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
@@ -27,6 +33,7 @@
 
 #define PATH_LEN 4096
 #define TIME_EPS 1e-9
+#define HOLD_MAX 64
 
 #define INNER_FUNCTIONS(X)                                                                  \
     X(SetDebugLogging) X(Instantiate) X(FreeInstance) X(SetupExperiment)                   \
@@ -49,6 +56,11 @@ typedef struct {
     double start, window;  /* [s]: t_start and the inner step H */
     long windows;          /* windows begun: the next starts at t_start + windows H */
     double time;           /* the adapter's time [s] */
+    int init;              /* in Initialization Mode */
+    size_t n_hold;         /* held inputs: value references, values, set but not passed on */
+    fmi2ValueReference hold[HOLD_MAX];
+    fmi2Real held[HOLD_MAX];
+    int pending[HOLD_MAX];
 } Adapter;
 
 /* The message is passed as the logger's format, its '%' doubled: importers that format
@@ -110,6 +122,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     char id[256], guid[256], own[256];
     const char *name = instanceName && *instanceName ? instanceName : "?";
     double window = 0.0;
+    unsigned vr;
     FILE *f;
     Adapter *a;
     if (!functions || !functions->logger) return NULL;
@@ -132,15 +145,18 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         say(functions, name, fmi2Error, msg);
         return NULL;
     }
+    a = (Adapter *)calloc(1, sizeof *a);
+    if (!a) {
+        fclose(f);
+        say(functions, name, fmi2Error, "fmi2Instantiate: out of memory");
+        return NULL;
+    }
+    while (a->n_hold < HOLD_MAX && fscanf(f, "%u", &vr) == 1) a->hold[a->n_hold++] = vr;
     fclose(f);
     if (!fmuGUID || strcmp(fmuGUID, own) != 0) {
         snprintf(msg, sizeof msg, "fmi2Instantiate: wrong GUID (expected %s)", own);
         say(functions, name, fmi2Error, msg);
-        return NULL;
-    }
-    a = (Adapter *)calloc(1, sizeof *a);
-    if (!a) {
-        say(functions, name, fmi2Error, "fmi2Instantiate: out of memory");
+        free(a);
         return NULL;
     }
     a->cb = functions;
@@ -206,10 +222,14 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    A return a->EnterInitializationMode(a->inner);
+    fmi2Status s;
+    A s = a->EnterInitializationMode(a->inner);
+    if (s <= fmi2Warning) a->init = 1;
+    return s;
 }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    A return a->ExitInitializationMode(a->inner);
+    A a->init = 0;
+    return a->ExitInitializationMode(a->inner);
 }
 fmi2Status fmi2Terminate(fmi2Component c) { A return a->Terminate(a->inner); }
 fmi2Status fmi2Reset(fmi2Component c) {
@@ -218,8 +238,51 @@ fmi2Status fmi2Reset(fmi2Component c) {
     if (s <= fmi2Warning) {
         a->start = a->time = 0.0;
         a->windows = 0;
+        a->init = 0;
+        memset(a->pending, 0, sizeof a->pending);
     }
     return s;
+}
+
+static int held(const Adapter *a, fmi2ValueReference vr) {
+    size_t i;
+    for (i = 0; i < a->n_hold; i++)
+        if (a->hold[i] == vr) return (int)i;
+    return -1;
+}
+
+/* In Initialization Mode a held input is kept here; afterwards a set supersedes it. */
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real value[]) {
+    fmi2Status s, worst = fmi2OK;
+    size_t i;
+    int k;
+    A
+    if (!a->init || !a->n_hold || !vr || !value) {
+        for (i = 0; vr && i < n; i++)
+            if ((k = held(a, vr[i])) >= 0) a->pending[k] = 0;
+        return a->SetReal(a->inner, vr, n, value);
+    }
+    for (i = 0; i < n; i++) {
+        if ((k = held(a, vr[i])) >= 0) {
+            a->held[k] = value[i];
+            a->pending[k] = 1;
+        } else if ((s = a->SetReal(a->inner, &vr[i], 1, &value[i])) > worst) {
+            worst = s;
+        }
+    }
+    return worst;
+}
+
+static fmi2Status pass_held(Adapter *a) {
+    fmi2Status s, worst = fmi2OK;
+    size_t i;
+    for (i = 0; i < a->n_hold; i++) {
+        if (!a->pending[i]) continue;
+        a->pending[i] = 0;
+        if ((s = a->SetReal(a->inner, &a->hold[i], 1, &a->held[i])) > worst) worst = s;
+    }
+    return worst;
 }
 
 #define FORWARD(F, T)                                                                       \
@@ -230,7 +293,6 @@ FORWARD(GetReal, fmi2Real)
 FORWARD(GetInteger, fmi2Integer)
 FORWARD(GetBoolean, fmi2Boolean)
 FORWARD(GetString, fmi2String)
-FORWARD(SetReal, const fmi2Real)
 FORWARD(SetInteger, const fmi2Integer)
 FORWARD(SetBoolean, const fmi2Boolean)
 FORWARD(SetString, const fmi2String)
@@ -308,6 +370,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
                      "than the inner FMU's step %g s: it must divide it", t, h, a->window);
             return fail(a, msg);
         }
+        s = pass_held(a);
+        if (s > fmi2Warning) return s;
         s = a->DoStep(a->inner, t, a->window, noSetFMUStatePriorToCurrentPoint);
         if (s > fmi2Warning) return s;
         a->windows++;

@@ -85,6 +85,7 @@ class PlantModel:
         self.default_experiment = self.DEFAULT_EXPERIMENT(start_time=0.0, stop_time=10.0,
                                                           step_size=table.SAMPLE_PERIOD)
         self.stepper = None
+        self._built_from: dict | None = None
         self._host_set: set[int] = set()
         self._vr = {}
         for v in (v for v in table.VARIABLES if v.causality in self.CAUSALITY):
@@ -111,17 +112,40 @@ class PlantModel:
             self._host_set.add(self._vr[var.name])
         return True, ""
 
-    def initialize(self) -> None:
-        values = {v.name: self.value(self._vr[v.name]) for v in table.PARAMETERS}
+    def _parameters(self) -> dict:
+        return {v.name: self.value(self._vr[v.name]) for v in table.PARAMETERS}
+
+    def initial_outputs(self, vrs) -> None:
+        """The outputs in initialization mode are the plant's at its start: the plant is
+        built from the parameters set so far (again when they change), and
+        ExitInitializationMode takes it over. A plant that cannot be built is an Error here
+        too (the outputs keep their values)."""
+        if not set(vrs) & set(self._outputs):
+            return
+        values = self._parameters()
+        if self.stepper is not None and self._built_from == values:
+            return
+        try:
+            self._build(values)
+        except Exception as exc:  # noqa: BLE001 - said, the host may fix the parameters
+            self.error(f"the outputs in initialization mode need the plant built: {exc}")
+
+    def _build(self, values: dict) -> None:
         params = Path(self.resources) / "models" / "params" if self.resources else None
         self.release()
         self.stepper = table.stepper_from_values(values, params_dir=params)
+        self._built_from = values
         real = self._values[self.REAL]
         q0 = self.stepper.targets  # the start pose's joints hold where the host set nothing
         for vr, q in zip(self._targets, q0, strict=True):
             if vr not in self._host_set:
                 real[vr] = float(q)
         self._publish()
+
+    def initialize(self) -> None:
+        values = self._parameters()
+        if self.stepper is None or self._built_from != values:  # else: built for a get
+            self._build(values)
 
     def step(self, t: float, h: float) -> str | None:
         st, real = self.stepper, self._values[self.REAL]
@@ -150,6 +174,7 @@ class PlantModel:
             import gc
 
             self.stepper = None
+            self._built_from = None
             gc.collect()
 
     def _publish(self) -> None:

@@ -94,6 +94,11 @@ class SafePolicy:
         return "the call failed"
 
     def _get(self, kind, vrs):
+        if self._mode == INIT:
+            try:
+                self.initial_outputs(vrs)
+            except Exception as exc:  # noqa: BLE001 - never reaches pythonfmu
+                self.error(f"{self.FMI}Get{self.KINDS[kind][0]}: {type(exc).__name__}: {exc}")
         values = self._values[kind]
         try:
             out = list(map(values.__getitem__, vrs))
@@ -276,6 +281,10 @@ class SafePolicy:
         if isinstance(value, float) and not math.isfinite(value):
             return False, "not finite"
         return True, ""
+
+    def initial_outputs(self, vrs) -> None:
+        """A get in initialization mode: bring the outputs among ``vrs`` up to date with the
+        parameters set so far (FMI: outputs are initial unknowns a host may read there)."""
 
     def initialize(self) -> None:
         """fmi2ExitInitializationMode; raise to refuse (the message says why)."""
