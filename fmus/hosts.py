@@ -1,12 +1,14 @@
 """The FMU hosts besides fmpy, found once for the tests, the benchmarks and the handoff: the
 Rust ``fmi-sim`` (cargo), the ``ecos`` CLI of the ecospy wheel, and the environment a
-non-Python host needs to run the plant FMU (:func:`python_host_env`)."""
+non-Python host needs to run the plant FMU (:func:`python_host_env`), and :func:`run_ecos`,
+which fails where ecos does not: on an FMU that could not instantiate."""
 
 from __future__ import annotations
 
 import os
 import shutil
 import stat
+import subprocess
 import sys
 import sysconfig
 from pathlib import Path
@@ -45,3 +47,27 @@ def ecos(dest: str | Path) -> str | None:
     shutil.copy2(src, exe)
     exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
     return str(exe)
+
+
+#: how the slim plant's lines on stderr begin when it cannot instantiate (no Python, another
+#: Python, an import failed: fmus/plant/shim/slim_needs.h)
+SLIM_FAILED = "Plant FMU (slim): "
+
+
+class HostRunFailed(RuntimeError):
+    """A host's run failed; the message holds its exit status and what the FMUs said."""
+
+
+def run_ecos(cmd: list[str], **kw) -> subprocess.CompletedProcess:
+    """Run the ecos CLI (``cmd``: the binary, then its arguments; ``kw`` for subprocess.run)
+    and raise HostRunFailed if it exits non-zero or an FMU said it could not instantiate.
+    ecos 0.7.2 does not stop at a failed fmi2Instantiate: it shows no logger message, runs
+    on with that FMU's variables 0.0 and exits 0 (or, at the package's own step, dies of
+    SIGFPE after its first rows); only the FMU's own line on stderr tells."""
+    res = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    said = [ln for ln in res.stderr.splitlines() if ln.startswith(SLIM_FAILED)]
+    if res.returncode != 0 or said:
+        raise HostRunFailed(f"ecos exited with {res.returncode}"
+                            + (f"; an FMU failed: {said[0]}" if said else "")
+                            + f"\n{res.stderr[-2000:]}")
+    return res

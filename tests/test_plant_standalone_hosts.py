@@ -27,7 +27,7 @@ from test_handoff import read_ecos_csv
 
 from cosim.engine.run import RECORD, ensure_fmus, run_scenario
 from cosim.engine.scenario import load_scenario
-from fmus.hosts import ecos, fmi_sim
+from fmus.hosts import SLIM_FAILED, HostRunFailed, ecos, fmi_sim, run_ecos
 from models.signals import INTERNAL
 
 FORCES = [f"plant.{n}" for n in INTERNAL]
@@ -266,10 +266,14 @@ def test_the_slim_plant_on_a_host_without_its_python_says_what_is_missing(tmp_pa
     if ecos_exe is not None:
         sc = dataclasses.replace(load_scenario("fig13c"), end_time_s=0.05, move_time_s=0.05)
         path = export_ssp(sc, tmp_path / "slim.ssp", slim)
-        res = subprocess.run([ecos_exe, "simulate", "--path", str(path), "--stepSize", "0.01",
-                              "--stopTime", "0.05", "--noParallel"], env=bare, cwd=tmp_path,
-                             capture_output=True, text=True, timeout=120)
-        said["ecos"] = (True, res.stdout + res.stderr)  # ecos itself runs on (exit 0)
+        # ecos itself runs on with the plant's variables 0.0 (exit 0 at a step below the
+        # package's hints, SIGFPE at them): run_ecos fails on the plant's line on stderr
+        for step in ("0.002", "0.01"):
+            with pytest.raises(HostRunFailed, match=re.escape(SLIM_FAILED)) as failed:
+                run_ecos([ecos_exe, "simulate", "--path", str(path), "--stepSize", step,
+                          "--stopTime", "0.05", "--noParallel"], env=bare, cwd=tmp_path,
+                         timeout=120)
+            said[f"ecos, step {step} s"] = (True, str(failed.value))
     code = f"from fmpy import simulate_fmu; simulate_fmu({str(slim['plant'])!r}, stop_time=0.04)"
     res = subprocess.run([other_python, "-c", code], capture_output=True, text=True,
                          timeout=120, cwd=tmp_path)
