@@ -108,7 +108,8 @@ def _sources() -> list[Path]:
     skip = {"figures", "__pycache__"}
     files = sorted(f for f in models.rglob("*") if f.is_file() and f.suffix != ".pyc"
                    and not skip & set(f.relative_to(models).parts))
-    shims = [*(f.shim for f in FLAVOURS.values()), HERE / "shim" / "slim_needs.h"]
+    shims = [*(f.shim for f in FLAVOURS.values()),
+             *(HERE / "shim" / h for h in ("slim_needs.h", "fmi3_cs_only.h"))]
     return [*files, *(HERE / n for n in RUNTIME), *shims, Path(__file__)]
 
 

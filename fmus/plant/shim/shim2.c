@@ -135,8 +135,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     c->inner = p_fmi2Instantiate(name, type, guid, resources, &c->mine, visible, fmi2True);
     if (!c->inner) {
         char msg[2048];
-        slim_say(msg, sizeof msg, "pythonfmu could not instantiate the plant (an import in "
-                 "the host's Python failed: a package missing or of another version)");
+        slim_say(msg, sizeof msg, SLIM_IMPORT_FAILED("pythonfmu"));
         if (f->logger)
             f->logger(f->componentEnvironment, name, fmi2Fatal, "logStatusFatal", "%s", msg);
         free(c->name);

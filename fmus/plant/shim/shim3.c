@@ -188,8 +188,7 @@ fmi3Instance fmi3InstantiateCoSimulation(
         shim_log, intermediateUpdate);
     if (!c->inner) {
         char msg[2048];
-        slim_say(msg, sizeof msg, "pythonfmu3 could not instantiate the plant (an import in "
-                 "the host's Python failed: a package missing or of another version)");
+        slim_say(msg, sizeof msg, SLIM_IMPORT_FAILED("pythonfmu3"));
         if (logMessage) logMessage(instanceEnvironment, fmi3Fatal, "logStatusFatal", msg);
         free(c);
         return NULL;
@@ -197,30 +196,7 @@ fmi3Instance fmi3InstantiateCoSimulation(
     return c;
 }
 
-fmi3Instance fmi3InstantiateModelExchange(
-    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
-    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
-    fmi3LogMessageCallback logMessage)
-{
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible;
-    (void)loggingOn;
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                               "this FMU is co-simulation only");
-    return NULL;
-}
-
-fmi3Instance fmi3InstantiateScheduledExecution(
-    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
-    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
-    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
-    fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption)
-{
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible;
-    (void)loggingOn; (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                               "this FMU is co-simulation only");
-    return NULL;
-}
+#include "fmi3_cs_only.h"
 
 void fmi3FreeInstance(fmi3Instance instance)
 {

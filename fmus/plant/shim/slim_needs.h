@@ -18,6 +18,11 @@
     "(fmus/plant/README.md), or take the self-contained Plant_standalone.fmu, which carries " \
     "its Python (cosim export without --slim)"
 
+/* What failed when pythonfmu (or pythonfmu3: tool) instantiated nothing. */
+#define SLIM_IMPORT_FAILED(tool) \
+    tool " could not instantiate the plant (an import in the host's Python failed: a " \
+    "package missing or of another version)"
+
 /* The version of the Python running in this process, or NULL if there is none. */
 static const char *slim_python(void)
 {

@@ -77,7 +77,8 @@ def build(out_dir, fmi_version: int = 2, runtime_cache: Path | None = None) -> P
         tmp = Path(tmp)
         fmu = slim.build(tmp / "slim", fmi_version)
         lib = compile_shared([HERE / n for n in C_SOURCES[fmi_version]],
-                             [GLUE_DIR / "fmi", HERE], tmp / "Plant.so", libs=("-ldl",))
+                             [GLUE_DIR / "fmi", HERE, HERE.parent / "shim"], tmp / "Plant.so",
+                             libs=("-ldl",))
         tree = tmp / "tree"
         with zipfile.ZipFile(fmu) as z:
             z.extractall(tree)

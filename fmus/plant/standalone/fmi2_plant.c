@@ -1,10 +1,11 @@
 /* FMI 2.0 co-simulation library of the self-contained plant FMU, C99, Linux.
  *
- * No Python in the host: every call goes to the plant process (plant_process.h), which hosts
- * the slim FMU's slave class, so statuses and messages are the slim FMU's. Messages reach the
- * host's logger with '%' escaped (the logger is printf-style): status >= Warning always, OK
- * only with logging on. A Fatal status (a broken FMU, or the plant process gone: the message
- * says which) makes every later call Fatal, without calling the process.
+ * No Python in the host: every call goes to the plant process (plant_process.h, whose
+ * client_* functions build the requests for both FMI versions), which hosts the slim FMU's
+ * slave class, so statuses and messages are the slim FMU's. Messages reach the host's logger
+ * with '%' escaped (the logger is printf-style): status >= Warning always, OK only with
+ * logging on. A Fatal status (a broken FMU, or the plant process gone: the message says
+ * which) makes every later call Fatal, without calling the process.
  */
 #define _GNU_SOURCE
 #include <stdint.h>
@@ -16,16 +17,10 @@
 #include "plant_process.h"
 
 typedef struct {
-    PlantProcess proc;
+    PlantClient pc;
     fmi2CallbackFunctions host;
     char *name;
     int logging_on;
-    int fatal;
-    Buf strings;          /* fmi2GetString's values, valid until the next call */
-    const char **string_ptrs;
-    size_t n_string_ptrs;
-    uint32_t ser_id;      /* the state serialised last (size, then bytes) */
-    Buf ser;
 } Instance;
 
 static void host_log(void *env, int status, const char *category, const char *msg)
@@ -43,22 +38,13 @@ static void host_log(void *env, int status, const char *category, const char *ms
     free(buf);
 }
 
-static fmi2Status call(Instance *c)
-{
-    int s = plant_call(&c->proc, host_log, c);
-    if (s < ST_OK || s > ST_FATAL) s = ST_FATAL;
-    if (s == ST_FATAL) c->fatal = 1;
-    return (fmi2Status)s;
-}
-
 #define BEGIN(cc) Instance *c = (Instance *)(cc); \
     if (!c) return fmi2Error; \
-    if (c->fatal) return fmi2Fatal;
+    if (c->pc.fatal) return fmi2Fatal;
 
 static fmi2Status unsupported(Instance *c, const char *what)
 {
-    host_log(c, ST_ERROR, "logStatusError", what);
-    return fmi2Error;
+    return (fmi2Status)client_error(&c->pc, what);
 }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -75,44 +61,25 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     c->host = *f;
     c->name = strdup(name ? name : "");
     c->logging_on = loggingOn;
+    c->pc.log = host_log;
+    c->pc.env = c;
+    c->pc.fmi = "fmi2";
+    c->pc.state = "FMUstate";
     if (type != fmi2CoSimulation) {
-        host_log(c, ST_ERROR, "logStatusError",
-                 "fmi2Instantiate: this FMU is co-simulation only (fmi2CoSimulation)");
-        free(c->name);
-        free(c);
-        return NULL;
+        unsupported(c, "fmi2Instantiate: this FMU is co-simulation only (fmi2CoSimulation)");
+    } else if (client_open(&c->pc, 2, c->name, visible) < ST_ERROR) {
+        return c;
     }
-    if (plant_start(&c->proc, 2) != 0) {
-        host_log(c, ST_FATAL, "logStatusFatal", c->proc.why);
-        plant_stop(&c->proc);
-        free(c->name);
-        free(c);
-        return NULL;
-    }
-    plant_begin(&c->proc, OP_INSTANTIATE);
-    buf_str(&c->proc.req, c->name);
-    buf_u32(&c->proc.req, visible ? 1u : 0u);
-    if (call(c) >= fmi2Error) {
-        plant_stop(&c->proc);
-        free(c->name);
-        free(c);
-        return NULL;
-    }
-    return c;
+    free(c->name);
+    free(c);
+    return NULL;
 }
 
 void fmi2FreeInstance(fmi2Component cc)
 {
     Instance *c = (Instance *)cc;
     if (!c) return;
-    if (!c->fatal) {
-        plant_begin(&c->proc, OP_FREE);
-        call(c);
-    }
-    plant_stop(&c->proc);
-    buf_free(&c->strings);
-    buf_free(&c->ser);
-    free(c->string_ptrs);
+    client_close(&c->pc);
     free(c->name);
     free(c);
 }
@@ -128,209 +95,60 @@ fmi2Status fmi2SetDebugLogging(fmi2Component cc, fmi2Boolean on, size_t n,
 
 fmi2Status fmi2SetupExperiment(fmi2Component cc, fmi2Boolean td, fmi2Real tol, fmi2Real t0,
                                fmi2Boolean sd, fmi2Real t1)
-{
-    BEGIN(cc);
-    plant_begin(&c->proc, OP_SETUP);
-    buf_u32(&c->proc.req, td ? 1u : 0u);
-    buf_f64(&c->proc.req, tol);
-    buf_f64(&c->proc.req, t0);
-    buf_u32(&c->proc.req, sd ? 1u : 0u);
-    buf_f64(&c->proc.req, t1);
-    return call(c);
-}
+{ BEGIN(cc); return (fmi2Status)client_experiment(&c->pc, OP_SETUP, td, tol, t0, sd, t1); }
 
 static fmi2Status simple(fmi2Component cc, uint32_t op)
-{
-    BEGIN(cc);
-    plant_begin(&c->proc, op);
-    return call(c);
-}
+{ BEGIN(cc); return (fmi2Status)client_simple(&c->pc, op); }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) { return simple(c, OP_ENTER_INIT); }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return simple(c, OP_EXIT_INIT); }
 fmi2Status fmi2Terminate(fmi2Component c) { return simple(c, OP_TERMINATE); }
 fmi2Status fmi2Reset(fmi2Component c) { return simple(c, OP_RESET); }
 
-static fmi2Status get(Instance *c, uint32_t kind, const fmi2ValueReference vr[], size_t n,
-                      void *out, size_t size)
-{
-    plant_begin(&c->proc, OP_GET);
-    buf_u32(&c->proc.req, kind);
-    buf_u32(&c->proc.req, (uint32_t)n);
-    buf_put(&c->proc.req, vr, n * sizeof *vr);
-    fmi2Status s = call(c);
-    if (s != fmi2Fatal) buf_take(&c->proc.rep, out, n * size);
-    return s;
-}
-
 fmi2Status fmi2GetReal(fmi2Component cc, const fmi2ValueReference vr[], size_t n, fmi2Real v[])
-{ BEGIN(cc); return get(c, K_REAL, vr, n, v, sizeof *v); }
+{ BEGIN(cc); return (fmi2Status)client_get(&c->pc, K_REAL, vr, n, v, sizeof *v); }
 fmi2Status fmi2GetInteger(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                           fmi2Integer v[])
-{ BEGIN(cc); return get(c, K_INTEGER, vr, n, v, sizeof *v); }
+{ BEGIN(cc); return (fmi2Status)client_get(&c->pc, K_INTEGER, vr, n, v, sizeof *v); }
 fmi2Status fmi2GetBoolean(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                           fmi2Boolean v[])
-{ BEGIN(cc); return get(c, K_BOOLEAN, vr, n, v, sizeof *v); }
-
+{ BEGIN(cc); return (fmi2Status)client_get_booleans(&c->pc, vr, n, v, sizeof *v); }
 fmi2Status fmi2GetString(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                          fmi2String v[])
-{
-    BEGIN(cc);
-    plant_begin(&c->proc, OP_GET);
-    buf_u32(&c->proc.req, K_STRING);
-    buf_u32(&c->proc.req, (uint32_t)n);
-    buf_put(&c->proc.req, vr, n * sizeof *vr);
-    fmi2Status s = call(c);
-    if (s == fmi2Fatal) return s;
-    /* copy the strings out of the reply, each NUL-terminated, then point at them */
-    buf_reset(&c->strings);
-    size_t *offs = (size_t *)calloc(n ? n : 1, sizeof *offs);
-    if (!offs) return unsupported(c, "fmi2GetString: out of memory");
-    for (size_t k = 0; k < n; ++k) {
-        uint32_t len = buf_take_u32(&c->proc.rep);
-        offs[k] = c->strings.n;
-        if (c->proc.rep.bad || c->proc.rep.pos + len > c->proc.rep.n) len = 0;
-        buf_put(&c->strings, c->proc.rep.d + c->proc.rep.pos, len);
-        c->proc.rep.pos += len;
-        buf_put(&c->strings, "", 1);
-    }
-    if (n > c->n_string_ptrs) {
-        free(c->string_ptrs);
-        c->string_ptrs = (const char **)calloc(n, sizeof *c->string_ptrs);
-        c->n_string_ptrs = c->string_ptrs ? n : 0;
-    }
-    if (c->strings.bad || (n && !c->string_ptrs)) {
-        free(offs);
-        return unsupported(c, "fmi2GetString: out of memory");
-    }
-    for (size_t k = 0; k < n; ++k) v[k] = (const char *)c->strings.d + offs[k];
-    free(offs);
-    return s;
-}
-
-static fmi2Status set(Instance *c, uint32_t kind, const fmi2ValueReference vr[], size_t n,
-                      const void *values, size_t size)
-{
-    plant_begin(&c->proc, OP_SET);
-    buf_u32(&c->proc.req, kind);
-    buf_u32(&c->proc.req, (uint32_t)n);
-    buf_put(&c->proc.req, vr, n * sizeof *vr);
-    buf_put(&c->proc.req, values, n * size);
-    return call(c);
-}
+{ BEGIN(cc); return (fmi2Status)client_get_strings(&c->pc, vr, n, v); }
 
 fmi2Status fmi2SetReal(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real v[])
-{ BEGIN(cc); return set(c, K_REAL, vr, n, v, sizeof *v); }
+{ BEGIN(cc); return (fmi2Status)client_set(&c->pc, K_REAL, vr, n, v, sizeof *v); }
 fmi2Status fmi2SetInteger(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                           const fmi2Integer v[])
-{ BEGIN(cc); return set(c, K_INTEGER, vr, n, v, sizeof *v); }
+{ BEGIN(cc); return (fmi2Status)client_set(&c->pc, K_INTEGER, vr, n, v, sizeof *v); }
 fmi2Status fmi2SetBoolean(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                           const fmi2Boolean v[])
-{ BEGIN(cc); return set(c, K_BOOLEAN, vr, n, v, sizeof *v); }
-
+{ BEGIN(cc); return (fmi2Status)client_set_booleans(&c->pc, vr, n, v, sizeof *v); }
 fmi2Status fmi2SetString(fmi2Component cc, const fmi2ValueReference vr[], size_t n,
                          const fmi2String v[])
-{
-    BEGIN(cc);
-    plant_begin(&c->proc, OP_SET);
-    buf_u32(&c->proc.req, K_STRING);
-    buf_u32(&c->proc.req, (uint32_t)n);
-    buf_put(&c->proc.req, vr, n * sizeof *vr);
-    for (size_t k = 0; k < n; ++k) buf_str(&c->proc.req, v[k]);
-    return call(c);
-}
+{ BEGIN(cc); return (fmi2Status)client_set_strings(&c->pc, vr, n, v); }
 
-/* An FMU state is the plant process's id of it, as a pointer. */
 fmi2Status fmi2GetFMUstate(fmi2Component cc, fmi2FMUstate *s)
-{
-    BEGIN(cc);
-    if (!s) return unsupported(c, "fmi2GetFMUstate: FMUstate is NULL");
-    plant_begin(&c->proc, OP_GET_STATE);
-    buf_u32(&c->proc.req, (uint32_t)(uintptr_t)*s);  /* non-zero: overwrite that state */
-    fmi2Status st = call(c);
-    if (st != fmi2Fatal) *s = (fmi2FMUstate)(uintptr_t)buf_take_u32(&c->proc.rep);
-    return st;
-}
-
+{ BEGIN(cc); return (fmi2Status)client_get_state(&c->pc, s); }
 fmi2Status fmi2SetFMUstate(fmi2Component cc, fmi2FMUstate s)
-{
-    BEGIN(cc);
-    plant_begin(&c->proc, OP_SET_STATE);
-    buf_u32(&c->proc.req, (uint32_t)(uintptr_t)s);
-    return call(c);
-}
-
+{ BEGIN(cc); return (fmi2Status)client_set_state(&c->pc, s); }
 fmi2Status fmi2FreeFMUstate(fmi2Component cc, fmi2FMUstate *s)
-{
-    BEGIN(cc);
-    if (!s || !*s) return fmi2OK;
-    plant_begin(&c->proc, OP_FREE_STATE);
-    buf_u32(&c->proc.req, (uint32_t)(uintptr_t)*s);
-    if ((uint32_t)(uintptr_t)*s == c->ser_id) c->ser_id = 0;
-    *s = NULL;
-    return call(c);
-}
-
-static fmi2Status serialize(Instance *c, uint32_t id)
-{
-    if (id && id == c->ser_id) return fmi2OK;
-    plant_begin(&c->proc, OP_SERIALIZE);
-    buf_u32(&c->proc.req, id);
-    fmi2Status st = call(c);
-    if (st >= fmi2Error) return st;
-    uint32_t len = buf_take_u32(&c->proc.rep);
-    if (c->proc.rep.bad || c->proc.rep.pos + len > c->proc.rep.n)
-        return unsupported(c, "fmi2SerializeFMUstate: broken reply");
-    buf_reset(&c->ser);
-    buf_put(&c->ser, c->proc.rep.d + c->proc.rep.pos, len);
-    c->ser_id = id;
-    return st;
-}
-
+{ BEGIN(cc); return (fmi2Status)client_free_state(&c->pc, s); }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component cc, fmi2FMUstate s, size_t *n)
-{
-    BEGIN(cc);
-    fmi2Status st = serialize(c, (uint32_t)(uintptr_t)s);
-    if (st < fmi2Error && n) *n = c->ser.n;
-    return st;
-}
-
+{ BEGIN(cc); return (fmi2Status)client_state_size(&c->pc, s, n); }
 fmi2Status fmi2SerializeFMUstate(fmi2Component cc, fmi2FMUstate s, fmi2Byte b[], size_t n)
-{
-    BEGIN(cc);
-    fmi2Status st = serialize(c, (uint32_t)(uintptr_t)s);
-    if (st >= fmi2Error) return st;
-    if (n < c->ser.n) {
-        char msg[160];
-        snprintf(msg, sizeof msg, "fmi2SerializeFMUstate: the buffer holds %zu bytes, the "
-                 "state needs %zu (fmi2SerializedFMUstateSize)", n, c->ser.n);
-        return unsupported(c, msg);
-    }
-    memcpy(b, c->ser.d, c->ser.n);
-    return st;
-}
-
+{ BEGIN(cc); return (fmi2Status)client_serialize(&c->pc, s, (unsigned char *)b, n); }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component cc, const fmi2Byte b[], size_t n,
                                    fmi2FMUstate *s)
-{
-    BEGIN(cc);
-    if (!s) return unsupported(c, "fmi2DeSerializeFMUstate: FMUstate is NULL");
-    plant_begin(&c->proc, OP_DESERIALIZE);
-    buf_blob(&c->proc.req, b, n);
-    fmi2Status st = call(c);
-    if (st != fmi2Fatal) *s = (fmi2FMUstate)(uintptr_t)buf_take_u32(&c->proc.rep);
-    return st;
-}
+{ BEGIN(cc); return (fmi2Status)client_deserialize(&c->pc, (const unsigned char *)b, n, s); }
 
 fmi2Status fmi2DoStep(fmi2Component cc, fmi2Real t, fmi2Real h, fmi2Boolean noSet)
 {
     (void)noSet;
     BEGIN(cc);
-    plant_begin(&c->proc, OP_DO_STEP);
-    buf_f64(&c->proc.req, t);
-    buf_f64(&c->proc.req, h);
-    return call(c);
+    return (fmi2Status)client_do_step(&c->pc, t, h);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component cc)

@@ -321,3 +321,245 @@ void plant_stop(PlantProcess *p)
     buf_free(&p->req);
     buf_free(&p->rep);
 }
+
+/* ---- the FMI calls' requests ---------------------------------------------------------- */
+int client_call(PlantClient *c)
+{
+    int s = plant_call(&c->proc, c->log, c->env);
+    if (s < ST_OK || s > ST_FATAL) s = ST_FATAL;
+    if (s == ST_FATAL) c->fatal = 1;
+    return s;
+}
+
+int client_error(PlantClient *c, const char *msg)
+{
+    c->log(c->env, ST_ERROR, "logStatusError", msg);
+    return ST_ERROR;
+}
+
+int client_open(PlantClient *c, int fmi_version, const char *name, int visible)
+{
+    if (plant_start(&c->proc, fmi_version) != 0) {
+        c->log(c->env, ST_FATAL, "logStatusFatal", c->proc.why);
+        plant_stop(&c->proc);
+        return ST_FATAL;
+    }
+    plant_begin(&c->proc, OP_INSTANTIATE);
+    buf_str(&c->proc.req, name);
+    buf_u32(&c->proc.req, visible ? 1u : 0u);
+    int s = client_call(c);
+    if (s >= ST_ERROR) plant_stop(&c->proc);
+    return s;
+}
+
+void client_close(PlantClient *c)
+{
+    if (!c->fatal) client_simple(c, OP_FREE);
+    plant_stop(&c->proc);
+    buf_free(&c->strings);
+    buf_free(&c->ser);
+}
+
+int client_simple(PlantClient *c, uint32_t op)
+{
+    plant_begin(&c->proc, op);
+    return client_call(c);
+}
+
+int client_experiment(PlantClient *c, uint32_t op, int tol_defined, double tol, double start,
+                      int stop_defined, double stop)
+{
+    plant_begin(&c->proc, op);
+    buf_u32(&c->proc.req, tol_defined ? 1u : 0u);
+    buf_f64(&c->proc.req, tol);
+    buf_f64(&c->proc.req, start);
+    buf_u32(&c->proc.req, stop_defined ? 1u : 0u);
+    buf_f64(&c->proc.req, stop);
+    return client_call(c);
+}
+
+static int request(PlantClient *c, uint32_t op, uint32_t kind, const uint32_t vr[], size_t n)
+{
+    plant_begin(&c->proc, op);
+    buf_u32(&c->proc.req, kind);
+    buf_u32(&c->proc.req, (uint32_t)n);
+    buf_put(&c->proc.req, vr, n * sizeof *vr);
+    return op == OP_GET ? client_call(c) : ST_OK;
+}
+
+int client_get(PlantClient *c, uint32_t kind, const uint32_t vr[], size_t n, void *out,
+               size_t size)
+{
+    int s = request(c, OP_GET, kind, vr, n);
+    if (s != ST_FATAL) buf_take(&c->proc.rep, out, n * size);
+    return s;
+}
+
+int client_set(PlantClient *c, uint32_t kind, const uint32_t vr[], size_t n,
+               const void *values, size_t size)
+{
+    request(c, OP_SET, kind, vr, n);
+    buf_put(&c->proc.req, values, n * size);
+    return client_call(c);
+}
+
+static int flag(const unsigned char *p, size_t size)
+{
+    for (size_t b = 0; b < size; ++b)
+        if (p[b]) return 1;
+    return 0;
+}
+
+int client_get_booleans(PlantClient *c, const uint32_t vr[], size_t n, void *out, size_t size)
+{
+    int s = request(c, OP_GET, K_BOOLEAN, vr, n);
+    if (s == ST_FATAL) return s;
+    for (size_t k = 0; k < n; ++k) {
+        int32_t v = 0;
+        buf_take(&c->proc.rep, &v, 4);
+        if (size == sizeof(int32_t)) ((int32_t *)out)[k] = v != 0;  /* fmi2Boolean */
+        else ((unsigned char *)out)[k] = v != 0;                    /* fmi3Boolean */
+    }
+    return s;
+}
+
+int client_set_booleans(PlantClient *c, const uint32_t vr[], size_t n, const void *values,
+                        size_t size)
+{
+    request(c, OP_SET, K_BOOLEAN, vr, n);
+    for (size_t k = 0; k < n; ++k)
+        buf_i32(&c->proc.req, flag((const unsigned char *)values + k * size, size));
+    return client_call(c);
+}
+
+int client_get_strings(PlantClient *c, const uint32_t vr[], size_t n, const char *out[])
+{
+    int s = request(c, OP_GET, K_STRING, vr, n);
+    if (s == ST_FATAL) return s;
+    /* copy the strings out of the reply, each NUL-terminated; their offsets in out[] until
+     * the copy is whole (the buffer may move while it grows), then pointers */
+    Buf *r = &c->proc.rep;
+    buf_reset(&c->strings);
+    for (size_t k = 0; k < n; ++k) {
+        uint32_t len = buf_take_u32(r);
+        if (r->bad || r->pos + len > r->n) len = 0;
+        out[k] = (const char *)(uintptr_t)c->strings.n;
+        buf_put(&c->strings, r->d + r->pos, len);
+        r->pos += len;
+        buf_put(&c->strings, "", 1);
+    }
+    if (c->strings.bad) {
+        char msg[64];
+        snprintf(msg, sizeof msg, "%sGetString: out of memory", c->fmi);
+        return client_error(c, msg);
+    }
+    for (size_t k = 0; k < n; ++k)
+        out[k] = (const char *)c->strings.d + (uintptr_t)out[k];
+    return s;
+}
+
+int client_set_strings(PlantClient *c, const uint32_t vr[], size_t n,
+                       const char *const values[])
+{
+    request(c, OP_SET, K_STRING, vr, n);
+    for (size_t k = 0; k < n; ++k) buf_str(&c->proc.req, values[k]);
+    return client_call(c);
+}
+
+int client_do_step(PlantClient *c, double t, double h)
+{
+    plant_begin(&c->proc, OP_DO_STEP);
+    buf_f64(&c->proc.req, t);
+    buf_f64(&c->proc.req, h);
+    return client_call(c);
+}
+
+static int null_state(PlantClient *c, const char *verb)
+{
+    char msg[96];
+    snprintf(msg, sizeof msg, "%s%s%s: %s is NULL", c->fmi, verb, c->state, c->state);
+    return client_error(c, msg);
+}
+
+/* a state's id in the plant process: the pointer's value */
+#define STATE_ID(s) ((uint32_t)(uintptr_t)(s))
+
+static int take_state(PlantClient *c, int s, void **state)
+{
+    if (s != ST_FATAL) *state = (void *)(uintptr_t)buf_take_u32(&c->proc.rep);
+    return s;
+}
+
+int client_get_state(PlantClient *c, void **state)
+{
+    if (!state) return null_state(c, "Get");
+    plant_begin(&c->proc, OP_GET_STATE);
+    buf_u32(&c->proc.req, STATE_ID(*state));  /* non-zero: overwrite that state */
+    return take_state(c, client_call(c), state);
+}
+
+int client_set_state(PlantClient *c, void *state)
+{
+    plant_begin(&c->proc, OP_SET_STATE);
+    buf_u32(&c->proc.req, STATE_ID(state));
+    return client_call(c);
+}
+
+int client_free_state(PlantClient *c, void **state)
+{
+    if (!state || !*state) return ST_OK;
+    plant_begin(&c->proc, OP_FREE_STATE);
+    buf_u32(&c->proc.req, STATE_ID(*state));
+    if (STATE_ID(*state) == c->ser_id) c->ser_id = 0;
+    *state = NULL;
+    return client_call(c);
+}
+
+static int serialize(PlantClient *c, uint32_t id)
+{
+    if (id && id == c->ser_id) return ST_OK;
+    plant_begin(&c->proc, OP_SERIALIZE);
+    buf_u32(&c->proc.req, id);
+    int s = client_call(c);
+    if (s >= ST_ERROR) return s;
+    uint32_t len = buf_take_u32(&c->proc.rep);
+    if (c->proc.rep.bad || c->proc.rep.pos + len > c->proc.rep.n) {
+        char msg[96];
+        snprintf(msg, sizeof msg, "%sSerialize%s: broken reply", c->fmi, c->state);
+        return client_error(c, msg);
+    }
+    buf_reset(&c->ser);
+    buf_put(&c->ser, c->proc.rep.d + c->proc.rep.pos, len);
+    c->ser_id = id;
+    return s;
+}
+
+int client_state_size(PlantClient *c, void *state, size_t *size)
+{
+    int s = serialize(c, STATE_ID(state));
+    if (s < ST_ERROR && size) *size = c->ser.n;
+    return s;
+}
+
+int client_serialize(PlantClient *c, void *state, unsigned char out[], size_t size)
+{
+    int s = serialize(c, STATE_ID(state));
+    if (s >= ST_ERROR) return s;
+    if (size < c->ser.n) {
+        char msg[200];
+        snprintf(msg, sizeof msg, "%sSerialize%s: the buffer holds %zu bytes, the state "
+                 "needs %zu (%sSerialized%sSize)", c->fmi, c->state, size, c->ser.n, c->fmi,
+                 c->state);
+        return client_error(c, msg);
+    }
+    memcpy(out, c->ser.d, c->ser.n);
+    return s;
+}
+
+int client_deserialize(PlantClient *c, const unsigned char data[], size_t size, void **state)
+{
+    if (!state) return null_state(c, c->fmi[3] == '2' ? "DeSerialize" : "Deserialize");
+    plant_begin(&c->proc, OP_DESERIALIZE);
+    buf_blob(&c->proc.req, data, size);
+    return take_state(c, client_call(c), state);
+}

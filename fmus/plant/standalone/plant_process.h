@@ -60,4 +60,51 @@ int plant_call(PlantProcess *p, plant_log_fn log, void *env);
 /* End the process (close its socket, wait for it a little, kill it if it hangs). */
 void plant_stop(PlantProcess *p);
 
+/* ---- the FMI calls' requests, once for both versions (fmi2_plant.c, fmi3_plant.c) ------
+ * Each returns the call's status (ST_*); after an ST_FATAL (a broken FMU, the process gone)
+ * the caller refuses every call (c->fatal). Messages name fmi (e.g. "fmi2") and the state
+ * word ("FMUstate" in FMI 2, "FMUState" in FMI 3). FMU states stay in the plant process: a
+ * state pointer is its id there. */
+typedef struct {
+    PlantProcess proc;
+    plant_log_fn log;   /* the version's host logger, called with env */
+    void *env;
+    const char *fmi, *state;
+    int fatal;
+    Buf strings;        /* GetString's values, valid until the next call */
+    uint32_t ser_id;    /* the state serialised last (size, then bytes) */
+    Buf ser;
+} PlantClient;
+
+/* Start the process and instantiate in it; on a failure the process is stopped. */
+int client_open(PlantClient *c, int fmi_version, const char *name, int visible);
+/* Free the instance (unless fatal) and end the process. */
+void client_close(PlantClient *c);
+int client_call(PlantClient *c);
+int client_error(PlantClient *c, const char *msg);  /* logs msg, returns ST_ERROR */
+int client_simple(PlantClient *c, uint32_t op);     /* a request without arguments */
+/* The experiment (FMI 2 SetupExperiment, FMI 3 EnterInitializationMode): op and its times. */
+int client_experiment(PlantClient *c, uint32_t op, int tol_defined, double tol, double start,
+                      int stop_defined, double stop);
+/* n values of `size` bytes of kind (K_REAL: double, K_INTEGER: int32) */
+int client_get(PlantClient *c, uint32_t kind, const uint32_t vr[], size_t n, void *out,
+               size_t size);
+int client_set(PlantClient *c, uint32_t kind, const uint32_t vr[], size_t n,
+               const void *values, size_t size);
+/* Booleans as the version has them: n values of `size` bytes, non-zero true */
+int client_get_booleans(PlantClient *c, const uint32_t vr[], size_t n, void *out,
+                        size_t size);
+int client_set_booleans(PlantClient *c, const uint32_t vr[], size_t n, const void *values,
+                        size_t size);
+int client_get_strings(PlantClient *c, const uint32_t vr[], size_t n, const char *out[]);
+int client_set_strings(PlantClient *c, const uint32_t vr[], size_t n,
+                       const char *const values[]);
+int client_do_step(PlantClient *c, double t, double h);
+int client_get_state(PlantClient *c, void **state);
+int client_set_state(PlantClient *c, void *state);
+int client_free_state(PlantClient *c, void **state);
+int client_state_size(PlantClient *c, void *state, size_t *size);
+int client_serialize(PlantClient *c, void *state, unsigned char out[], size_t size);
+int client_deserialize(PlantClient *c, const unsigned char data[], size_t size, void **state);
+
 #endif
