@@ -1,7 +1,7 @@
 """The exported artefacts depend on the sources only: ``cosim export --slim`` in two clones
 of the repository (at different paths, built afresh in each) writes byte-identical SSP
 packages and single FMUs, and no artefact holds the path of the clone it was made in (the
-self-contained plant FMU neither)."""
+self-contained plant FMU neither, nor that of the Python it was made from)."""
 
 from __future__ import annotations
 
@@ -62,9 +62,13 @@ def test_exports_from_two_clones_are_byte_identical(tmp_path):
     assert outs[0][1] == outs[1][1], "the single FMUs differ"
 
 
-def test_the_self_contained_plant_fmu_holds_no_path_of_its_checkout():
+def test_the_self_contained_plant_fmu_holds_no_path_of_its_checkout_or_its_python():
+    """Neither the checkout nor the building interpreter's prefix or venv: the carried
+    interpreter's run paths are $ORIGIN-relative, its compiled-in prefix and build
+    configuration neutral (fmus/plant/standalone/runtime.py)."""
     from fmus.plant.standalone.build import ensure_standalone_plant_fmu
 
     for v in (2, 3):
         fmu = ensure_standalone_plant_fmu(fmi_version=v)
-        _no_path_of(ROOT, fmu.read_bytes(), fmu.name)
+        for where in (ROOT, Path(sys.base_prefix), Path(sys.prefix)):
+            _no_path_of(where, fmu.read_bytes(), fmu.name)

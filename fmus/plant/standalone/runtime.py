@@ -4,6 +4,7 @@ Python parts, and every shared library they load that is not glibc's.
 
     python/bin/python3                      the interpreter (runs with PYTHONHOME=python/)
     python/lib/libpython3.X.so.1.0, lib*.so the libraries, found through LD_LIBRARY_PATH
+                                            (and the run paths, $ORIGIN-relative)
     python/lib/python3.X/                   the standard library (no tests, no GUI, no
                                             ensurepip, no static library), lib-dynload
     python/lib/python3.X/site-packages/     exudyn (its baseline module), numpy, pythonfmu(3)
@@ -11,7 +12,8 @@ Python parts, and every shared library they load that is not glibc's.
 The plant process is started with that environment by the FMU's library only (the host's
 environment is untouched). What is left out of the standard library and of the packages is in
 :data:`STDLIB_SKIP`, :data:`DYNLOAD_SKIP` and :data:`PACKAGES`; the plant's own modules are
-checked to import with it in tests/test_plant_standalone.py.
+checked to import with it in tests/test_plant_standalone.py. No file names the building
+machine's paths (:func:`neutralise_build_paths`).
 """
 
 from __future__ import annotations
@@ -142,6 +144,7 @@ def build_runtime(dest: Path) -> Path:
     # auditwheel's patched ones break when stripped)
     if shutil.which("strip"):
         subprocess.run(["strip", "--strip-debug", str(lib / libpython.name)], check=True)
+    neutralise_build_paths(dest, sys.base_prefix)
     compile_tree(dest)
     for f in dest.rglob("*"):
         if f.is_file():
@@ -193,3 +196,96 @@ def ensure_runtime(cache: Path) -> Path:
                 if old != target:
                     shutil.rmtree(old, ignore_errors=True)
     return target
+
+
+# ---- no path of the building machine in the runtime ---------------------------------------
+#: what the build prefix is replaced with where the runtime's files name it: CPython's
+#: default prefix (only a fallback: the plant process runs with PYTHONHOME set)
+NEUTRAL_PREFIX = "/usr/local"
+
+
+def _elf_runpath(data: bytearray) -> tuple[int, int] | None:
+    """(file offset, length) of the DT_RUNPATH or DT_RPATH string of an ELF64
+    little-endian file, or None."""
+    import struct
+
+    if data[:4] != b"\x7fELF" or data[4] != 2 or data[5] != 1:
+        return None
+    phoff, = struct.unpack_from("<Q", data, 0x20)
+    phentsize, phnum = struct.unpack_from("<HH", data, 0x36)
+    loads, dynamic = [], None
+    for k in range(phnum):
+        p_type, _, p_offset, p_vaddr, _, p_filesz = struct.unpack_from(
+            "<IIQQQQ", data, phoff + k * phentsize)
+        if p_type == 1:
+            loads.append((p_vaddr, p_offset, p_filesz))
+        elif p_type == 2:
+            dynamic = (p_offset, p_filesz)
+    if dynamic is None:
+        return None
+    tags = {}
+    for k in range(dynamic[1] // 16):
+        tag, val = struct.unpack_from("<qQ", data, dynamic[0] + 16 * k)
+        if tag == 0:
+            break
+        tags.setdefault(tag, val)
+    path = tags.get(29, tags.get(15))  # DT_RUNPATH, else DT_RPATH
+    if path is None or 5 not in tags:
+        return None
+    strtab = next(off + tags[5] - va for va, off, size in loads if va <= tags[5] < va + size)
+    start = strtab + path
+    return start, data.index(b"\0", start) - start
+
+
+def _neutral(prefix: str) -> str:
+    """:data:`NEUTRAL_PREFIX` in place of ``prefix``'s folder, as long as ``prefix``, its last
+    component kept where it was: the linker merges a string into the tail of a longer one
+    (pyenv's prefix ends with PY_VERSION, and libpython's version string is that tail)."""
+    head, tail = prefix.rsplit("/", 1)
+    if len(head) < len(NEUTRAL_PREFIX):
+        raise RuntimeError(f"the build prefix {prefix} is too short to be replaced in place")
+    return NEUTRAL_PREFIX + "/" * (len(head) - len(NEUTRAL_PREFIX)) + "/" + tail
+
+
+def neutralise_build_paths(dest: Path, prefix: str) -> None:
+    """Take the building machine's paths (``prefix``: the interpreter's base prefix) out of
+    the runtime ``dest``: an absolute run path of an ELF file becomes ``$ORIGIN``-relative
+    (its libraries are in ``lib/``; empty where that does not fit in place), libpython's
+    compiled-in prefix (a fallback only: the plant process runs with PYTHONHOME) and the
+    build configuration (``_sysconfigdata``) name :data:`NEUTRAL_PREFIX`. Raises if a file
+    still names ``prefix``, or if the interpreter then reports another version than this
+    one. (A run path's string is not a tail of another: the names beside it in the dynamic
+    string table are libraries, symbols and versions.)"""
+    lib = dest / "lib"
+    for f in _elf_files(dest):
+        data = bytearray(f.read_bytes())
+        found = _elf_runpath(data)
+        if found is None:
+            continue
+        start, n = found
+        old = data[start:start + n].decode()
+        keep = [e for e in old.split(":") if e and not e.startswith("/")]
+        rel = os.path.relpath(lib, f.parent)
+        new = ":".join(["$ORIGIN" if rel == "." else f"$ORIGIN/{rel}", *keep])
+        if len(new) > n:
+            new = ":".join(keep) if len(":".join(keep)) <= n else ""
+        if new != old:
+            data[start:start + n] = new.encode().ljust(n, b"\0")
+        marker = b"\0" + prefix.encode() + b"\0"  # a compiled-in C string: the prefix itself
+        if marker in data:
+            i = data.index(marker) + 1
+            data[i:i + len(prefix)] = _neutral(prefix).encode()
+        f.write_bytes(bytes(data))
+    for f in lib.glob("python3.*/_sysconfigdata_*.py"):
+        f.write_text(f.read_text().replace(prefix, NEUTRAL_PREFIX))
+    left = [str(f.relative_to(dest)) for f in sorted(dest.rglob("*"))
+            if f.is_file() and prefix.encode() in f.read_bytes()]
+    if left:
+        raise RuntimeError(f"the runtime still names the build prefix {prefix}: {left[:5]}")
+    env = {"PATH": "/usr/bin:/bin", "PYTHONHOME": str(dest), "LD_LIBRARY_PATH": str(lib)}
+    res = subprocess.run([str(dest / "bin" / "python3"), "-I", "-B", "-c",
+                          "import sys; print(sys.version)"], env=env, capture_output=True,
+                         text=True)
+    if res.stdout.strip() != sys.version:
+        raise RuntimeError(f"the runtime's interpreter broke when its build paths were "
+                           f"replaced: {res.stdout.strip()!r} {res.stderr[-500:]}")
