@@ -170,3 +170,40 @@ def test_outputs_in_initialization_mode_are_the_plant_at_its_start(plant, plant3
     assert moved == after
     assert abs(moved[names.index("z")] - 0.09) < 1e-3 and abs(first[names.index("z")]) > 0.05
     assert min(abs(f) for f in first[9:12]) > 1.0  # the internal forces of the start pose
+
+
+SEVERAL = textwrap.dedent("""
+    # three plant instances alive at once in this host process, each with its own payload;
+    # two freed out of order, the third left to the host's exit
+    import sys
+    from fmus.slave import OK, FMUSlave
+    fmu = sys.argv[1]
+    ss = [FMUSlave(fmu, f"p{k}") for k in range(3)]
+    for k, s in enumerate(ss):
+        assert s.initialize(payload_mass_kg=0.5 + k) == OK
+    for i in range(5):
+        for s in ss:
+            assert s.step(i * 0.02, 0.02) == OK
+    z = [s.get_reals(["z"])[0] for s in ss]
+    assert len(set(z)) == 3, z
+    ss[1].close()
+    ss[0].close()
+    print("sag", *z)
+""")
+
+
+@pytest.mark.parametrize("form, version", [("slim", 2), ("slim", 3), ("standalone", 2),
+                                           ("standalone", 3)])
+def test_several_instances_in_one_host_and_a_clean_exit(plant, plant3, form, version):
+    """Several plant instances live in one host process (fmpy), each its own plant (the
+    heavier payload sags more), and the host exits cleanly, an instance still unfreed."""
+    from fmus.plant.build import ensure_plant_fmu
+
+    fmu = ensure_plant_fmu(fmi_version=version) if form == "slim" else (
+        plant if version == 2 else plant3)
+    for _ in range(3):  # the crash at exit was intermittent
+        res = subprocess.run([sys.executable, "-c", SEVERAL, str(fmu)], capture_output=True,
+                             text=True, timeout=300)
+        assert res.returncode == 0, f"exit {res.returncode}\n{res.stderr[-2000:]}"
+        z = [float(x) for x in res.stdout.split()[1:]]
+        assert z[0] > z[1] > z[2]  # 0.5, 1.5 and 2.5 kg
