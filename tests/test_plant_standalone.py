@@ -201,9 +201,8 @@ def test_several_instances_in_one_host_and_a_clean_exit(plant, plant3, form, ver
 
     fmu = ensure_plant_fmu(fmi_version=version) if form == "slim" else (
         plant if version == 2 else plant3)
-    for _ in range(3):  # the crash at exit was intermittent
-        res = subprocess.run([sys.executable, "-c", SEVERAL, str(fmu)], capture_output=True,
-                             text=True, timeout=300)
-        assert res.returncode == 0, f"exit {res.returncode}\n{res.stderr[-2000:]}"
-        z = [float(x) for x in res.stdout.split()[1:]]
-        assert z[0] > z[1] > z[2]  # 0.5, 1.5 and 2.5 kg
+    res = subprocess.run([sys.executable, "-c", SEVERAL, str(fmu)], capture_output=True,
+                         text=True, timeout=300)  # consecutive runs: test_plant_fmu_hosts.py
+    assert res.returncode == 0, f"exit {res.returncode}\n{res.stderr[-2000:]}"
+    z = [float(x) for x in res.stdout.split()[1:]]
+    assert z[0] > z[1] > z[2]  # 0.5, 1.5 and 2.5 kg
