@@ -302,7 +302,16 @@ MStatus model_initialize(ModelData *m, double t, const Logger *log) {
     memset(m->z, 0, sizeof m->z);
     memset(m->s, 0, sizeof m->s);
     m->status = ST_OK;
-    return model_sample(m, t, log);
+    {
+        /* The start's sample gives the outputs (the initial unknowns: what the first sample
+         * of the inputs set so far yields) but sums nothing: the first step's sample takes
+         * the same measurement (Gauss-Seidel: the one at the start) and is the first to
+         * count, so neither the integral nor the accumulating sum counts it twice. */
+        MStatus st = model_sample(m, t, log);
+        memset(m->z, 0, sizeof m->z);
+        memset(m->s, 0, sizeof m->s);
+        return st;
+    }
 }
 
 /* ---- accessors: one switch per type, unknown references are errors ----------------- */

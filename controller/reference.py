@@ -7,7 +7,9 @@ so a change of prototype.toml's default law leaves both valid.
 
 Timing, with a communication step of one sample period T_s (the FMU's default experiment):
 the output at t_0 is the sample of the initial input; the output at t_k (k >= 1) is the sample
-taken in the step [t_{k-1}, t_k] from the input at t_{k-1}. Regenerate both files after a
+taken in the step [t_{k-1}, t_k] from the input at t_{k-1}. The sample at t_0 sums nothing (the
+FMU's initialization: its outputs are the initial unknowns), so the accumulating sum starts
+with the first step's sample, which takes the same input. Regenerate both files after a
 deliberate change of the law with ``python -m fmus reference``; tests/test_controller_ref.py
 checks that they are current and that both FMUs reproduce them.
 """
@@ -61,10 +63,13 @@ def reference_result(p: Params, sig: np.ndarray, law: str = "proportional") -> n
     for i in range(len(sig)):
         row = sig[max(i - 1, 0)]
         pose = [row[n] for n in POSE_INPUTS]
-        # rows 0 and 1 both sample the input at t_0: in initialization and in the first step
+        # rows 0 and 1 both sample the input at t_0: in initialization (which sums nothing)
+        # and in the first step
         f = np.array([row[n] for n in FORCE_INPUTS])
         before = state
         dpi, state = internal_correction(law, state, f, k_i, MAX_CORRECTION)
+        if i == 0:
+            state = np.zeros(3)
         q = targets_from_correction(p, pose, dpi)
         for n, v in zip(JOINT_OUTPUTS, q, strict=True):
             out[n][i] = v
