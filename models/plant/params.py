@@ -137,6 +137,9 @@ class Signal:
 class Stops:
     stiffness: float  # [N m/rad] penalty spring beyond a joint range, 0 (with damping 0) = off
     damping: float  # [N m s/rad] acts only while penetrating and moving in
+    # [rad] a free swing hinge's (non-redundant rig, no gearhead) lower stop, this far past
+    # the Fig 2(a) singular swing angle -(pi/2 - singular_eta) (replaces swing_min there)
+    free_swing_stop_past_singular: float
 
 
 @dataclass(frozen=True)
@@ -217,6 +220,8 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
     "stops": (Stops, [
         _n("stop_stiffness_nm_per_rad", "stiffness", 1.0, 0.0, 1e5),
         _n("stop_damping_nms_per_rad", "damping", 1.0, 0.0, 1e3),
+        _n("free_swing_stop_past_singular_deg", "free_swing_stop_past_singular", _DEG, 0.0,
+           30.0),
     ]),
     "solver": (Solver, [
         _n("internal_step_ms", "internal_step", _MS, 0.01, 20.0),

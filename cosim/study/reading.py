@@ -1,0 +1,118 @@
+"""One reading of the prototype: the paper set run in-process and scored by the paper's criteria.
+
+A reading is a set of overrides of the parameter files, in their units and keys
+(``{"prototype": {"geometry": {"proximal_length_mm": 80.0}}, "plant": {...}}``), applied on
+top of ``models/params/prototype.toml`` and ``plant.toml``. :func:`run_paper_set` runs the main
+job's paper set (fig13a, fig13b, fig13c, fig12 at 15/10/5 N/mm, payload) in-process on it
+(:func:`cosim.engine.inprocess.run_inprocess`: the Python plant and the Python reference of the
+law, which the FMU path equals to round-off, tests/test_cosim.py) and
+:func:`cosim.analysis.criteria.score` scores it.
+
+The study runner ``cosim.study.reading:run_reading_point`` takes a point of the flat keys of
+:data:`KNOBS` (the choices the reading issue searches) and returns the criteria's values and
+margins as metrics.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from cosim.analysis import criteria
+from models import schema
+from models.parameters import DEFAULT_PARAMS, params_from_dict
+from models.plant.params import DEFAULT_PLANT_PARAMS, plant_params_from_dict
+
+#: a study point's key -> (file, section, key) of the override; the stop is the plant's
+KNOBS = {
+    "proximal_length_mm": ("prototype", "geometry", "proximal_length_mm"),
+    "distal_length_mm": ("prototype", "geometry", "distal_length_mm"),
+    "kp_nm_per_rad": ("prototype", "servo", "kp_nm_per_rad"),
+    "kd_nms_per_rad": ("prototype", "servo", "kd_nms_per_rad"),
+    "law": ("prototype", "controller", "law"),
+    "formulation": ("plant", "friction", "formulation"),
+    "swing_gearheads_unpowered": ("plant", "friction", "swing_gearheads_unpowered"),
+    "backward_efficiency": ("plant", "friction", "backward_efficiency"),
+    "static_friction_ratio": ("plant", "friction", "static_friction_ratio"),
+    "coulomb_friction_nm": ("plant", "friction", "coulomb_friction_nm"),
+    "filter_time_constant_ms": ("plant", "signal", "filter_time_constant_ms"),
+    "free_swing_stop_past_singular_deg": ("plant", "stops",
+                                          "free_swing_stop_past_singular_deg"),
+}
+
+_FILES = {"prototype": DEFAULT_PARAMS, "plant": DEFAULT_PLANT_PARAMS}
+
+
+def overrides_from_point(point: dict) -> dict:
+    """The nested overrides of a flat study point (keys of :data:`KNOBS`)."""
+    unknown = sorted(set(point) - set(KNOBS) - {"noise_seed"})
+    if unknown:
+        raise ValueError(f"unknown reading key(s) {unknown}; allowed {sorted(KNOBS)}")
+    out: dict = {"prototype": {}, "plant": {}}
+    for k, v in point.items():
+        if k == "noise_seed":
+            out["plant"].setdefault("signal", {})["noise_seed"] = int(v)
+            continue
+        f, sec, key = KNOBS[k]
+        out[f].setdefault(sec, {})[key] = v
+    return out
+
+
+def load_reading(overrides: dict | None = None):
+    """(Params, PlantParams) of the files with ``overrides`` applied (file units)."""
+    overrides = overrides or {}
+    unknown = sorted(set(overrides) - set(_FILES))
+    if unknown:
+        raise ValueError(f"unknown parameter file(s) {unknown}; allowed {sorted(_FILES)}")
+    data = {}
+    for f, path in _FILES.items():
+        d = copy.deepcopy(schema.read_toml(path, what=f"{f} parameter file"))
+        for sec, table in overrides.get(f, {}).items():
+            d.setdefault(sec, {}).update(table)
+        data[f] = d
+    where = "reading " + repr(overrides)
+    return (params_from_dict(data["prototype"], where),
+            plant_params_from_dict(data["plant"], where))
+
+
+def run_paper_set(overrides: dict | None = None) -> tuple[list, dict]:
+    """(criteria, series by run name) of the paper set on the reading."""
+    from cosim.engine.inprocess import run_inprocess
+    from cosim.engine.scenario import load_scenario
+
+    p, pp = load_reading(overrides)
+    runs, scs = {}, {}
+    for name in ("fig13a", "fig13b", "fig13c", "fig12", "payload"):
+        for sc in load_scenario(name).variants():
+            scs[sc.name] = sc
+            runs[sc.name] = run_inprocess(sc, params=p, plant_params=pp)
+    a = scs["fig13a"]
+    crit = criteria.score(runs, pp.signal.noise_std, p.actuators.peak_torque,
+                          a.start[4], a.target[4], scs["fig12_k15"].feedback_on_s)
+    return crit, runs
+
+
+def run_reading_point(params: dict) -> tuple[dict, dict]:
+    """Study runner: the paper set at one reading (flat keys of :data:`KNOBS`); metrics: each
+    criterion's value and margin, ``passed`` (how many hold), ``all_pass`` and the least
+    margin relative to its bound's scale (``worst_margin``)."""
+    try:
+        crit, runs = run_paper_set(overrides_from_point(params))
+    except Exception as exc:  # a reading whose plant fails is a failed point, recorded
+        raise RuntimeError(f"reading {params}: {exc}") from exc
+    m: dict = {}
+    for c in crit:
+        m[f"{c.name}"] = c.value
+        m[f"{c.name}_margin"] = c.margin
+    m["passed"] = sum(c.passed for c in crit)
+    m["criteria"] = len(crit)
+    m["all_pass"] = float(criteria.all_pass(crit))
+    series = {f"{name}_f": np.linalg.norm(np.column_stack([r[f"plant.f_i{i}"]
+                                                            for i in (1, 2, 3)]), axis=1)
+              for name, r in runs.items()}
+    series["fig13a_eta_deg"] = np.degrees(runs["fig13a"]["plant.eta"])
+    series["time_6s"] = runs["fig13b"]["time"]
+    return {k: (v if not isinstance(v, float) or math.isfinite(v) else 1e9)
+            for k, v in m.items()}, series
