@@ -81,14 +81,14 @@ class Criterion:
                 f"margin {self.margin:+.3g}")
 
 
-def _f(res) -> np.ndarray:
+def internal_forces(res) -> np.ndarray:
     return np.column_stack([res[f"plant.{n}"] for n in INTERNAL])
 
 
 def _rms_norm(res, lo: float, hi: float) -> float:
     t = res["time"]
     keep = (t >= lo - 1e-9) & (t <= hi + 1e-9)
-    return float(np.sqrt(np.mean(np.sum(_f(res)[keep] ** 2, axis=1))))
+    return float(np.sqrt(np.mean(np.sum(internal_forces(res)[keep] ** 2, axis=1))))
 
 
 def channel_swings(t, f, t_on: float) -> list[tuple[str, float, int]]:
@@ -116,7 +116,7 @@ def fig12(res_by_k: dict[float, np.ndarray], t_on: float) -> list[Criterion]:
     out = []
     worst_growth = 0.0
     for k, res in sorted(res_by_k.items(), key=lambda kv: -kv[0]):
-        t, f = res["time"], _f(res)
+        t, f = res["time"], internal_forces(res)
         sw = [s for s in channel_swings(t, f, t_on) if s[0] != "no disturbance"]
         before = np.abs(f[t < t_on - 1e-9]).max() if np.any(t < t_on - 1e-9) else np.nan
         growth = float(np.abs(f[t >= t_on - 1e-9]).max() / max(before, 1e-12))
@@ -156,7 +156,7 @@ def fig13a_events(res, start_eta: float, target_eta: float) -> dict:
     """Fig 13(a)'s hold, growth, jump and end [s, deg, N] (eta in rad in the series)."""
     t = res["time"]
     eta = np.degrees(res["plant.eta"])
-    fn = np.linalg.norm(_f(res), axis=1)
+    fn = np.linalg.norm(internal_forces(res), axis=1)
     sgn = 1.0 if target_eta >= start_eta else -1.0
     e0, et = math.degrees(start_eta), math.degrees(target_eta)
     away = np.abs(eta - e0) > HOLD_DEG
@@ -186,7 +186,7 @@ def fig13a(res, start_eta: float, target_eta: float) -> list[Criterion]:
 def payload(res, peak_torque: float) -> list[Criterion]:
     t = res["time"]
     late = t >= t[-1] - 1.0 - 1e-9
-    f = _f(res)[late]
+    f = internal_forces(res)[late]
     var = float(np.abs(f - f.mean(axis=0)).max()) if np.all(np.isfinite(f)) else math.inf
     tau = np.column_stack([res[f"plant.{n}"] for n in torques(JOINTS)])[late]
     r = float(np.abs(tau).max() / peak_torque)

@@ -16,6 +16,7 @@ margins as metrics.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 
 import numpy as np
@@ -34,6 +35,7 @@ KNOBS = {
     "law": ("prototype", "controller", "law"),
     "formulation": ("plant", "friction", "formulation"),
     "swing_gearheads_unpowered": ("plant", "friction", "swing_gearheads_unpowered"),
+    "forward_efficiency": ("plant", "friction", "forward_efficiency"),
     "backward_efficiency": ("plant", "friction", "backward_efficiency"),
     "static_friction_ratio": ("plant", "friction", "static_friction_ratio"),
     "coulomb_friction_nm": ("plant", "friction", "coulomb_friction_nm"),
@@ -86,6 +88,7 @@ def run_paper_set(overrides: dict | None = None) -> tuple[list, dict]:
     runs, scs = {}, {}
     for name in ("fig13a", "fig13b", "fig13c", "fig12", "payload"):
         for sc in load_scenario(name).variants():
+            sc = dataclasses.replace(sc, law=p.controller.law)  # the reading's, not the file's
             scs[sc.name] = sc
             runs[sc.name] = run_inprocess(sc, params=p, plant_params=pp)
     a = scs["fig13a"]
@@ -109,10 +112,10 @@ def run_reading_point(params: dict) -> tuple[dict, dict]:
     m["passed"] = sum(c.passed for c in crit)
     m["criteria"] = len(crit)
     m["all_pass"] = float(criteria.all_pass(crit))
-    series = {f"{name}_f": np.linalg.norm(np.column_stack([r[f"plant.f_i{i}"]
-                                                            for i in (1, 2, 3)]), axis=1)
-              for name, r in runs.items()}
+    # the 6 s runs on one time grid (the report plots a point's series against "time")
+    series = {"time": runs["fig13b"]["time"]}
+    for name in ("fig13a", "fig13b", "fig13c", "payload"):
+        series[f"{name}_f_n"] = np.linalg.norm(criteria.internal_forces(runs[name]), axis=1)
     series["fig13a_eta_deg"] = np.degrees(runs["fig13a"]["plant.eta"])
-    series["time_6s"] = runs["fig13b"]["time"]
     return {k: (v if not isinstance(v, float) or math.isfinite(v) else 1e9)
             for k, v in m.items()}, series
