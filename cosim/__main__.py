@@ -256,6 +256,25 @@ def _report_cmd(args) -> int:
     return 0
 
 
+def _reading_cmd(args) -> int:
+    from .analysis.criteria import all_pass, table
+    from .engine.atomic import write_text
+    from .study.reading import reading_overrides, run_paper_set
+
+    crit, _ = run_paper_set(reading_overrides(args.reading))
+    print(f"reading {args.reading}: {sum(c.passed for c in crit)} of {len(crit)} criteria hold")
+    print(table(crit))
+    out = args.results / "readings" / f"{Path(args.reading).stem}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_text(out, json.dumps({"reading": args.reading, "all_pass": all_pass(crit),
+                                "criteria": [{"name": c.name, "value": c.value,
+                                              "bound": c.bound, "margin": c.margin,
+                                              "passed": c.passed} for c in crit]},
+                               indent=1, default=float))
+    print(f"-> {out}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="cosim", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -315,6 +334,12 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("friction", help="what the gear friction does: one drive on its bench and "
                    "Fig 13(a)'s hold, release and jam, in-process (results/friction/)"
                    ).set_defaults(func=_friction_cmd)
+    rd = sub.add_parser("reading", help="score a reading of the prototype by the paper's "
+                        "criteria: the paper set in-process (models/params/readings/)")
+    rd.set_defaults(func=_reading_cmd)
+    rd.add_argument("reading", nargs="?", default="default",
+                    help="default (the parameter files), a name of models/params/readings/ "
+                         "or a reading file")
     rp = sub.add_parser("report", help="(re)make the HTML report of a run or a study, or the "
                         "index of a folder of runs, from the recorded files")
     rp.set_defaults(func=_report_cmd)

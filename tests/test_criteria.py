@@ -108,3 +108,10 @@ def test_payload_torque_window_and_steadiness():
 def test_score_refuses_an_incomplete_set():
     with pytest.raises(ValueError, match="lacks"):
         criteria.score({"fig13b": _run()}, 0.02, 1.3, 0.5, 0.0, 0.5)
+
+
+def test_the_loop_model_predicts_the_proportional_residual_and_none_for_the_sum():
+    k_int = 5e3 * np.eye(3)
+    f0 = np.array([4.0, 3.0, 5.0])
+    assert criteria.predicted_residual("proportional", k_int, 15e3, f0) == pytest.approx(0.75)
+    assert criteria.predicted_residual("accumulating", k_int, 15e3, f0) == 0.0

@@ -18,6 +18,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -45,6 +46,25 @@ KNOBS = {
 }
 
 _FILES = {"prototype": DEFAULT_PARAMS, "plant": DEFAULT_PLANT_PARAMS}
+#: named readings: override files ``[prototype.<section>]`` / ``[plant.<section>]``
+READINGS = DEFAULT_PARAMS.parent / "readings"
+
+
+def reading_overrides(name: str) -> dict:
+    """The overrides of a named reading (``models/params/readings/<name>.toml``, or a path);
+    ``"default"``: none (the parameter files as they are)."""
+    if name == "default":
+        return {}
+    path = READINGS / f"{name}.toml"
+    if not path.is_file():
+        path = Path(name)
+    if not path.is_file():
+        known = sorted(p.stem for p in READINGS.glob("*.toml"))
+        raise FileNotFoundError(f"reading {name!r} is neither default, one of {known} nor a "
+                                f"file")
+    data = schema.read_toml(path, what="reading file")
+    data.pop("description", None)
+    return data
 
 
 def overrides_from_point(point: dict) -> dict:
@@ -91,9 +111,14 @@ def run_paper_set(overrides: dict | None = None) -> tuple[list, dict]:
             sc = dataclasses.replace(sc, law=p.controller.law)  # the reading's, not the file's
             scs[sc.name] = sc
             runs[sc.name] = run_inprocess(sc, params=p, plant_params=pp)
-    a = scs["fig13a"]
+    from models.plant import internal_stiffness
+
+    a, c = scs["fig13a"], scs["fig13c"]
+    pred = criteria.predicted_residual(c.law, internal_stiffness(p, pp),
+                                       c.k_i_n_per_mm * schema.N_PER_MM,
+                                       criteria.standing_force(runs["fig13b"]))
     crit = criteria.score(runs, pp.signal.noise_std, p.actuators.peak_torque,
-                          a.start[4], a.target[4], scs["fig12_k15"].feedback_on_s)
+                          a.start[4], a.target[4], scs["fig12_k15"].feedback_on_s, pred)
     return crit, runs
 
 
