@@ -24,7 +24,10 @@ P = load_params()
 # free hinges (no gearheads on the unpowered swings): the passive swings must be pushed and
 # fall onto their stops; with the gearheads' friction the non-redundant plate is held at the
 # singular pose for about 2 s (tests/test_cosim.py's Fig 13(a))
-PP = load_plant_params().without_friction().replace("friction", swing_gearheads_unpowered=False)
+FREE = load_plant_params().without_friction().replace("friction",
+                                                     swing_gearheads_unpowered=False)
+# the free swings' stop moved to the range's end (-60 - 25 = -85 deg): the release falls far
+PP = FREE.replace("stops", free_swing_stop_past_singular=np.radians(25.0))
 PP_OFF = PP.replace("stops", stiffness=0.0, damping=0.0)
 RANGES = joint_ranges(P)
 
@@ -125,6 +128,24 @@ def test_nonredundant_plant_released_at_the_singularity_stays_above_the_base():
     assert z_min > 0.0
     assert beyond < np.radians(1.0)
     assert st.stop_torques()[6] > 0.0  # resting on the phi_1 minimum
+
+
+def test_a_free_swing_rests_on_its_stop_just_past_the_singular_angle():
+    """The non-redundant rig with free hinges (plant.toml [stops]
+    free_swing_stop_past_singular_deg): released at the Fig 2(a) singular pose (phi_1 = -60
+    deg) the plate tips onto the phi_1 stop that far below and rests there, near the
+    singular tilt: Fig 13(a)'s start."""
+    past = FREE.stops.free_swing_stop_past_singular
+    st, z_min, _ = _singular_release(FREE, t_end=0.5)
+    phi1 = st.joint_angles()[6]
+    stop = -(0.5 * np.pi - P.geometry.singular_eta) - past
+    print(f"phi_1 {np.degrees(phi1):.3f} deg, stop {np.degrees(stop):.3f} deg, eta "
+          f"{np.degrees(st.pose()[4]):.3f} deg")
+    assert st.stop_torques()[6] > 0.0  # on it
+    assert abs(phi1 - stop) < np.radians(0.2)  # the stop's penetration under the load
+    # near singular: the legs' servos (no gear friction here) give a little (28.4 deg)
+    assert abs(st.pose()[4] - P.geometry.singular_eta) < np.radians(2.0)
+    assert z_min > 0.0
 
 
 def test_the_stop_pushes_and_never_pulls_through_the_bounces():

@@ -144,3 +144,65 @@ def run_reading_point(params: dict) -> tuple[dict, dict]:
     series["fig13a_eta_deg"] = np.degrees(runs["fig13a"]["plant.eta"])
     return {k: (v if not isinstance(v, float) or math.isfinite(v) else 1e9)
             for k, v in m.items()}, series
+
+
+#: the searches of the reading, in their order (cosim/studies/)
+SEARCHES = ("reading_search", "reading_search_fig12", "reading_geometry")
+
+
+def plot_search(results: Path, path: Path) -> Path:
+    """The search's figure: every point of :data:`SEARCHES` (their stored records under
+    ``results/studies/``) in the planes of the criteria that bind: (a) Fig 12, the overshoot
+    at k = 15 N/mm against the least oscillation at 10 N/mm, (b) the 2.5 kg payload's torque
+    ratio against fig13c's residual; the region where both criteria of a panel hold shaded,
+    the points coloured by how many of all the criteria hold."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from models.reproducible import save_figure
+
+    from .study import load_study, read_points
+
+    pts = []
+    for name in SEARCHES:
+        st = load_study(name)
+        pts += [r for r in read_points(st, results / "studies" / st.name)
+                if r.get("status") == "ok"]
+    if not pts:
+        raise FileNotFoundError(f"no point of {list(SEARCHES)} under {results / 'studies'}: "
+                                f"run cosim study NAME for each first")
+    m = [r["metrics"] for r in pts]
+    n_crit = max(x["criteria"] for x in m)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), layout="constrained")
+    panels = (("fig12_k15_non_oscillatory", "fig12_k10_oscillatory",
+               (0, criteria.OVERSHOOT), (criteria.OVERSHOOT, np.inf),
+               "Fig 12, k = 15 N/mm: largest overshoot [-]",
+               "Fig 12, k = 10 N/mm: least oscillation [-]"),
+              ("fig13c_residual", "payload_torque", (0, criteria.RESIDUAL),
+               (criteria.TORQUE_LO, criteria.TORQUE_HI),
+               "Fig 13(c) rms |f_i| 3-6 s / Fig 13(b)'s [-]",
+               "2.5 kg: max |torque| last 1 s / 1.3 N m [-]"))
+    for ax, (kx, ky, bx, by, lx, ly) in zip(axes, panels, strict=True):
+        x = np.clip([v[kx] for v in m], 0, 2.0)
+        y = np.clip([v[ky] for v in m], 0, 2.0)
+        ax.axvspan(*bx, color="0.9", zorder=0)
+        ax.axhspan(by[0], min(by[1], 2.0), color="0.9", zorder=0)
+        ax.fill_between([bx[0], bx[1]], by[0], min(by[1], 2.0), color="tab:green",
+                        alpha=0.25, zorder=0, label="both hold")
+        sc = ax.scatter(x, y, c=[v["passed"] for v in m], cmap="viridis", vmin=n_crit - 6,
+                        vmax=n_crit, s=18, edgecolors="k", linewidths=0.3)
+        ax.set_xlabel(lx)
+        ax.set_ylabel(ly)
+        ax.set_xlim(0, 1.4 if kx.startswith("fig12") else 0.45)
+        ax.set_ylim(0, 1.4 if ky.startswith("fig12") else 0.7)
+        ax.legend(loc="upper right", fontsize=8)
+    fig.colorbar(sc, ax=axes, label=f"criteria that hold (of {n_crit})")
+    fig.suptitle(f"The reading search: {len(m)} paper sets, each point one reading "
+                 f"(overshoots over the initial deviation; shaded: where a criterion holds)",
+                 fontsize=10)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path

@@ -405,8 +405,9 @@ def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
     zero = esym.Real(0.0)
     mGround = _ground_coordinate(mbs)
     for k, (lo, hi) in enumerate(joint_ranges(p)):
-        if k >= 6 and k not in h.geared:  # a free swing hinge: its stop by the singular angle
-            lo = -(0.5 * np.pi - p.geometry.singular_eta) - st.free_swing_stop_past_singular
+        if k >= 6 and k not in h.geared:  # a free swing hinge: also a stop by the singular angle
+            lo = max(lo, -(0.5 * np.pi - p.geometry.singular_eta)
+                     - st.free_swing_stop_past_singular)
         mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[KT_LEG[k]],
                                                    coordinate=int(KT_INDEX[k])))
         o = mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[mGround, mL],

@@ -138,7 +138,7 @@ class Stops:
     stiffness: float  # [N m/rad] penalty spring beyond a joint range, 0 (with damping 0) = off
     damping: float  # [N m s/rad] acts only while penetrating and moving in
     # [rad] a free swing hinge's (non-redundant rig, no gearhead) lower stop, this far past
-    # the Fig 2(a) singular swing angle -(pi/2 - singular_eta) (replaces swing_min there)
+    # the Fig 2(a) singular swing angle -(pi/2 - singular_eta) (if above swing_min)
     free_swing_stop_past_singular: float
 
 
