@@ -115,3 +115,21 @@ def test_the_loop_model_predicts_the_proportional_residual_and_none_for_the_sum(
     f0 = np.array([4.0, 3.0, 5.0])
     assert criteria.predicted_residual("proportional", k_int, 15e3, f0) == pytest.approx(0.75)
     assert criteria.predicted_residual("accumulating", k_int, 15e3, f0) == 0.0
+
+
+def test_a_named_reading_overrides_the_files_and_bad_ones_are_refused():
+    from cosim.study.reading import load_reading, overrides_from_point, reading_overrides
+    from models.errors import ParameterError
+
+    p, pp = load_reading(reading_overrides("search_best"))
+    base, base_pp = load_reading(reading_overrides("default"))
+    assert (p.controller.law, base.controller.law) == ("accumulating", "proportional")
+    assert pp.friction.formulation == "bristle" and not pp.friction.swing_gearheads_unpowered
+    assert p.geometry.base_inradius == base.geometry.base_inradius  # the singularity kept
+    assert p.geometry.proximal_length != base.geometry.proximal_length
+    with pytest.raises(FileNotFoundError, match="reading 'no_such' is neither default"):
+        reading_overrides("no_such")
+    with pytest.raises(ParameterError, match="kp_nm_per_rad"):
+        load_reading(overrides_from_point({"kp_nm_per_rad": -1.0}))
+    with pytest.raises(ValueError, match="unknown reading key"):
+        overrides_from_point({"kp": 20.0})

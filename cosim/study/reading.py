@@ -40,6 +40,7 @@ KNOBS = {
     "backward_efficiency": ("plant", "friction", "backward_efficiency"),
     "static_friction_ratio": ("plant", "friction", "static_friction_ratio"),
     "coulomb_friction_nm": ("plant", "friction", "coulomb_friction_nm"),
+    "viscous_friction_nms_per_rad": ("plant", "friction", "viscous_friction_nms_per_rad"),
     "filter_time_constant_ms": ("plant", "signal", "filter_time_constant_ms"),
     "free_swing_stop_past_singular_deg": ("plant", "stops",
                                           "free_swing_stop_past_singular_deg"),
@@ -147,7 +148,8 @@ def run_reading_point(params: dict) -> tuple[dict, dict]:
 
 
 #: the searches of the reading, in their order (cosim/studies/)
-SEARCHES = ("reading_search", "reading_search_fig12", "reading_geometry")
+SEARCHES = ("reading_search", "reading_search_fig12", "reading_geometry",
+            "reading_friction")
 
 
 def plot_search(results: Path, path: Path) -> Path:
