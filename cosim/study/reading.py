@@ -143,8 +143,21 @@ def run_reading_point(params: dict) -> tuple[dict, dict]:
     for name in ("fig13a", "fig13b", "fig13c", "payload"):
         series[f"{name}_f_n"] = np.linalg.norm(criteria.internal_forces(runs[name]), axis=1)
     series["fig13a_eta_deg"] = np.degrees(runs["fig13a"]["plant.eta"])
-    return {k: (v if not isinstance(v, float) or math.isfinite(v) else 1e9)
+    # JSON has no infinity: an unbounded value (fig12_bounded) is stored as +-1e9, its sign kept
+    return {k: (v if not isinstance(v, float) or math.isfinite(v) else math.copysign(1e9, v))
             for k, v in m.items()}, series
+
+
+def failed_criteria(metrics: dict) -> list[str]:
+    """The criteria of a stored point that do not hold. (Points stored before the sign of an
+    infinite margin was kept have +1e9 there with the value 1e9: failed too.)"""
+    out = []
+    for k, v in metrics.items():
+        if k.endswith("_margin"):
+            name = k[: -len("_margin")]
+            if v <= 0 or (v >= 1e9 and metrics.get(name, 0) >= 1e9):
+                out.append(name)
+    return out
 
 
 #: the searches of the reading, in their order (cosim/studies/)
@@ -204,6 +217,62 @@ def plot_search(results: Path, path: Path) -> Path:
     fig.suptitle(f"The reading search: {len(m)} paper sets, each point one reading "
                  f"(overshoots over the initial deviation; shaded: where a criterion holds)",
                  fontsize=10)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_neighbourhood(results: Path, path: Path, name: str = "reading_neighbourhood") -> Path:
+    """The neighbourhood study's figure: per filter time constant a kp x kd map of how many
+    criteria hold, each cell naming the ones that fail."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from models.reproducible import save_figure
+
+    from .study import load_study, read_points
+
+    st = load_study(name)
+    recs = read_points(st, results / "studies" / st.name)
+    if not recs:
+        raise FileNotFoundError(f"no point of {name} under {results / 'studies'}: run "
+                                f"cosim study {name} first")
+    axes_vals = {k: sorted({p[k] for p in st.points}) for k in st.grid_axes}
+    fk, pk, dk = "filter_time_constant_ms", "kp_nm_per_rad", "kd_nms_per_rad"
+    fig, axes = plt.subplots(1, len(axes_vals[fk]), figsize=(4.2 * len(axes_vals[fk]), 4.0),
+                             layout="constrained", squeeze=False)
+    n_crit = 0
+    for ax, fv in zip(axes[0], axes_vals[fk], strict=True):
+        grid = np.full((len(axes_vals[dk]), len(axes_vals[pk])), np.nan)
+        for r in recs:
+            p = r["params"]
+            if p[fk] != fv:
+                continue
+            i, j = axes_vals[dk].index(p[dk]), axes_vals[pk].index(p[pk])
+            if r.get("status") != "ok":
+                ax.text(j, i, "failed", ha="center", va="center", fontsize=7)
+                continue
+            m = r["metrics"]
+            n_crit = max(n_crit, m["criteria"])
+            grid[i, j] = m["passed"]
+            fails = [k.replace("fig12_", "12 ").replace("fig13", "13").replace("_", " ")
+                     for k in failed_criteria(m)]
+            pay = m["payload_torque"]
+            ax.text(j, i, "\n".join([f"{int(m['passed'])} hold", *fails,
+                                     f"payload {pay:.3f}"]), ha="center", va="center",
+                    fontsize=6.5)
+        im = ax.imshow(grid, origin="lower", cmap="RdYlGn", vmin=n_crit - 4 if n_crit else 9,
+                       vmax=n_crit or 13, aspect="auto")
+        ax.set_xticks(range(len(axes_vals[pk])), [f"{v:g}" for v in axes_vals[pk]])
+        ax.set_yticks(range(len(axes_vals[dk])), [f"{v:g}" for v in axes_vals[dk]])
+        ax.set_xlabel("servo kp [N m/rad]")
+        ax.set_ylabel("servo kd [N m s/rad]")
+        ax.set_title(f"amplifier filter {fv:g} ms", fontsize=10)
+    fig.colorbar(im, ax=axes[0].tolist(), label=f"criteria that hold (of {n_crit})")
+    fig.suptitle(f"{name}: {st.description}", fontsize=9)
     path.parent.mkdir(parents=True, exist_ok=True)
     save_figure(fig, path, dpi=110)
     plt.close(fig)
