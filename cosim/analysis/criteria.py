@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.loop import proportional_residual, response_classes
+from models.loop import residual, response_classes
 from models.signals import INTERNAL, JOINTS, torques
 
 #: the paper set's runs, as the main job names them
@@ -138,13 +138,11 @@ def fig12(res_by_k: dict[float, np.ndarray], t_on: float) -> list[Criterion]:
 
 
 def predicted_residual(law: str, k_int: np.ndarray, k_i: float, f0: np.ndarray) -> float:
-    """The loop model's (c)/(b) (models.loop): the proportional law leaves
+    """The loop model's (c)/(b) (:func:`models.loop.residual`): the proportional law leaves
     (I + K_int K_i^-1)^-1 f_0 of a standing force f_0, the accumulating one nothing (a stable
     loop's sum grows until the force is gone); ``k_int`` (3, 3) [N/m], ``k_i`` [N/m]."""
-    if law == "accumulating":
-        return 0.0
-    res = proportional_residual(k_int, k_i) @ np.asarray(f0, dtype=float)
-    return float(np.linalg.norm(res) / np.linalg.norm(f0))
+    f0 = np.asarray(f0, dtype=float)
+    return float(np.linalg.norm(residual(k_int, k_i, law) @ f0) / np.linalg.norm(f0))
 
 
 def standing_force(res) -> np.ndarray:
