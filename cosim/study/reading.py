@@ -31,6 +31,7 @@ from models.plant.params import DEFAULT_PLANT_PARAMS, plant_params_from_dict
 KNOBS = {
     "proximal_length_mm": ("prototype", "geometry", "proximal_length_mm"),
     "distal_length_mm": ("prototype", "geometry", "distal_length_mm"),
+    "plate_circumradius_mm": ("prototype", "geometry", "plate_circumradius_mm"),
     "kp_nm_per_rad": ("prototype", "servo", "kp_nm_per_rad"),
     "kd_nms_per_rad": ("prototype", "servo", "kd_nms_per_rad"),
     "law": ("prototype", "controller", "law"),
@@ -162,7 +163,7 @@ def failed_criteria(metrics: dict) -> list[str]:
 
 #: the searches of the reading, in their order (cosim/studies/)
 SEARCHES = ("reading_search", "reading_search_fig12", "reading_geometry",
-            "reading_friction")
+            "reading_friction", "reading_neighbourhood", "reading_plate")
 
 
 def plot_search(results: Path, path: Path) -> Path:
