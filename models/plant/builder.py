@@ -547,6 +547,9 @@ def _add_stops(mbs, p: Params, pp: PlantParams, h: PlantHandles) -> None:
     mGround = _ground_coordinate(mbs)
     leg, index = h.kt_joints
     for k, (lo, hi) in enumerate(joint_ranges(p)):
+        if k >= 6 and k not in h.geared:  # a free swing hinge: also a stop by the singular angle
+            lo = max(lo, -(0.5 * np.pi - p.geometry.singular_eta)
+                     - st.free_swing_stop_past_singular)
         mL = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=h.nKT[leg[k]],
                                                    coordinate=int(index[k])))
         o = mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[mGround, mL],
