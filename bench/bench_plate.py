@@ -18,6 +18,7 @@ Prints:
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -72,21 +73,28 @@ def _run(st: PlantStepper, steps: int, targets) -> tuple[float, float, tuple]:
 
 
 def online(repeat: int, steps: int) -> None:
+    """The two plates alternate, one run each per repeat (so that both see the same load of
+    the machine); the ratio is of the medians, and the median of the repeats' own ratios."""
     print(f"plant cost per {DT * 1e3:g} ms step ({round(DT / PP.solver.internal_step)} "
-          f"sub-steps), medians of {repeat} x {steps} steps:")
+          f"sub-steps), medians of {repeat} x {steps} steps, the plates alternating:")
     for name, fun in (("hold nominal, k = 15 N/mm", _hold), ("fig13c move, first 1 s", _move)):
-        res = {}
-        for plate in ("springs", "fe"):
-            runs = [fun(plate, steps) for _ in range(repeat)]
-            res[plate] = (statistics.median(r[0] for r in runs),
-                          statistics.median(r[1] for r in runs), runs[-1][2])
+        runs = {"springs": [], "fe": []}
+        for _ in range(repeat):
+            for plate in runs:
+                runs[plate].append(fun(plate, steps))
+        res = {plate: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs),
+                       rs[-1][2]) for plate, rs in runs.items()}
+        pair = [f[1] / s[1] for s, f in zip(runs["springs"], runs["fe"], strict=True)]
         s, f = res["springs"], res["fe"]
         print(f"  {name}:")
         for plate, (w, c, (n, j)) in res.items():
             print(f"    {plate:8s} wall {w:6.2f} ms  cpu {c:6.2f} ms  newton {n:.2f}  "
                   f"jacobians {j:.2f} per sub-step")
         print(f"    FE plate adds {100 * (f[0] / s[0] - 1):+.0f} % wall, "
-              f"{100 * (f[1] / s[1] - 1):+.0f} % cpu")
+              f"{100 * (f[1] / s[1] - 1):+.0f} % cpu (median of the pairs' cpu ratios "
+              f"{100 * (statistics.median(pair) - 1):+.0f} %; target at most +25 %)")
+    print(f"  machine load (1, 5, 15 min): {', '.join(f'{x:.1f}' for x in os.getloadavg())} "
+          f"on {os.cpu_count()} cores")
 
 
 def offline(fresh: bool) -> None:

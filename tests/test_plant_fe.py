@@ -121,9 +121,17 @@ def test_fe_effective_internal_stiffness_is_servo_dominated_as_the_springs():
 # --- the FE plant against the spring plant with the FE plate's stiffness and mass --------
 
 #: the spring plate matched to the FE plate: its side stiffness (diagonal mean) as the slit
-#: stiffness, its mass as the plate's
-MATCHED = P.replace("sensor", slit_stiffness=float(np.diag(plate_fe.side_stiffness(RED)).mean())
-                    ).replace("inertia", plate_mass=float(RED.mass))
+#: stiffness, its mass as the plate's, and the FE plate's damping: the modal damping is
+#: stiffness-proportional (tau K, tau = the slit damping over the slit stiffness,
+#: plate_fe.slit_stiffness_damping), so the matched sides get tau k_s and the hub mount tau
+#: times the FE plate's vertical mount (the payload's bounce; the spring plate's mount
+#: stiffness, 20 N/mm, is the FE's vertical 21 N/mm already). With the prototype's slit
+#: damping (0.05 N s/mm against the FE's 0.18 N s/mm) fig12 k = 5 differed by 2.3 %.
+K_SIDE = float(np.diag(plate_fe.side_stiffness(RED)).mean())
+TAU = plate_fe.slit_stiffness_damping(P.sensor)
+MATCHED = P.replace("sensor", slit_stiffness=K_SIDE, slit_damping=TAU * K_SIDE).replace(
+    "inertia", plate_mass=float(RED.mass))
+MOUNT_Z = float(plate_fe.mount_and_side_springs(RED)["mount_rtz"][:, 2].mean())
 
 
 @pytest.fixture(scope="module")
@@ -133,12 +141,13 @@ def pairs():
     gearhead stuck (a dead band), and two plants that differ at all differ there by ~10-25 %
     (measured; even the default spring plate against the matched one: 9 %)."""
     pp = PP.without_friction()
+    spp = pp.replace("plate", hub_mount_damping=TAU * MOUNT_Z)
     out = {}
     scs = [load_scenario("fig13b"), *load_scenario("fig12").variants()]
     for sc in scs:
         out[sc.name] = {
             "springs": run_inprocess(dataclasses.replace(sc, plate="springs"), params=MATCHED,
-                                     plant_params=pp),
+                                     plant_params=spp),
             **{sig: run_inprocess(dataclasses.replace(sc, plate="fe"),
                                   plant_params=pp.replace("plate", fe_signal=sig))
                for sig in ("gauge", "extension")}}

@@ -113,9 +113,36 @@ def test_geometry_is_three_fold_symmetric(design):
     areas = [mesh._polygon_area(p) for p in w]
     assert max(areas) - min(areas) < 1e-12
     pts, coef = P.gauge_layout(design)
-    assert pts.shape == (48, 2, 3) and coef.shape == (3, 48)
+    n = 8 * design.gauge_grid_lines  # lines per side: 2 webs x 2 ends x 2 faces x the grid
+    assert pts.shape == (3 * n, 2, 3) and coef.shape == (3, 3 * n)
     # side 12 rotated by 120 deg is side 23 (pads 1->2, 2->3)
-    g0 = pts[:16, :, :2] @ rot.T
-    g2 = pts[32:, :, :2]
+    g0 = pts[:n, :, :2] @ rot.T
+    g2 = pts[2 * n:, :, :2]
     assert np.abs(np.sort(g0.reshape(-1, 2), axis=0) - np.sort(g2.reshape(-1, 2), axis=0)).max() \
         < 1e-12
+
+
+def test_gauge_grids_are_symmetric_about_the_mid_plane(design):
+    """Every gauge line at z has a mirror line at -z with the same bridge coefficient (one
+    on z = 0), so a strain odd in z (the webs' out-of-plane bending under F_z, their torsion
+    warping) cancels inside each gauge; each side's bridge sums to zero (a uniform strain
+    of all its gauges reads nothing) and only reads its own side."""
+    import numpy as np
+
+    pts, coef = P.gauge_layout(design)
+    z = pts[:, 0, 2]
+    np.testing.assert_allclose(pts[:, 1, 2], z)  # each line lies at one depth
+    assert np.abs(z).max() <= design.thickness / 2 - design.gauge_inset + 1e-12
+    key = np.round(np.column_stack([pts[:, :, :2].reshape(len(pts), -1), coef.T]) * 1e9)
+    mirrored = {tuple(k) + (round(-zz * 1e9),) for k, zz in zip(key, z, strict=True)}
+    assert mirrored == {tuple(k) + (round(zz * 1e9),) for k, zz in zip(key, z, strict=True)}
+    assert np.sum(np.isclose(z, 0.0, atol=1e-12)) == len(pts) // design.gauge_grid_lines
+    np.testing.assert_allclose(coef.sum(axis=1), 0.0, atol=1e-15)
+    assert np.all(np.count_nonzero(coef, axis=0) == 1)
+
+
+def test_gauge_grid_must_fit_the_face(design):
+    with pytest.raises(ParameterError, match=r"gauge_grid_width_mm = 8 must fit the slit face"):
+        design.replace(gauge_grid_width=8e-3)
+    with pytest.raises(ParameterError, match=r"gauge_grid_lines = 4 must be odd"):
+        design.replace(gauge_grid_lines=4)

@@ -117,11 +117,18 @@ def test_fig10_internal_loads_read_on_their_own_channel(reduced, calibration, si
     assert np.all(np.abs(out[~np.eye(3, dtype=bool)]) < 0.02)
 
 
+#: Fig 10's external loads on the internal channels, as a fraction of their size: the
+#: gauges (the sensor) below 1 %, the pad distances (a check signal) inside the paper's 2 %
+EXTERNAL_LIMIT = {"gauge": 0.01, "extension": 0.02}
+
+
 @pytest.mark.parametrize("signal", P.SIGNALS)
 def test_fig10_external_pad_force_fields_do_not_read(reduced, calibration, signal):
     """Fig 10 (b): pad forces of unit external wrenches with zero internal force
     (models.statics.leg_forces), the clamped hub takes the wrench. Moments M count as the
-    force M / r_e (r_e = 90 mm circumradius)."""
+    force M / r_e (r_e = 90 mm circumradius). The gauges below 1 % in every direction: the
+    spokes tuned for them (F_x, F_y), the grids across the slit faces' depth (F_z, M_x,
+    M_y: the webs' out-of-plane bending cancels in every gauge)."""
     p = load_params()
     a = input_points(p.geometry, POSE)
     r_e = p.geometry.plate_circumradius
@@ -130,7 +137,7 @@ def test_fig10_external_pad_force_fields_do_not_read(reduced, calibration, signa
                        calibration) / (1.0 if k < 3 else 1.0 / r_e)
         for k, w in enumerate(np.eye(6))])
     print(f"{signal}: readings / size, columns Fx Fy Fz Mx My Mz (world)\n", np.round(rel, 4))
-    assert np.abs(rel).max() < 0.02
+    assert np.abs(rel).max() < EXTERNAL_LIMIT[signal]
 
 
 def _pads_held(reduced, wrench, pose):
@@ -157,7 +164,8 @@ def test_fig10_external_loads_through_the_hub_with_pads_held(reduced, calibratio
     """Fig 10 (c): a wrench on the hub (1 N, 0.1 N m), the three pads held by spherical
     joints (the legs locked). Held pads react with a load whose internal part N f is not
     zero (~1 % here: the hub-to-pad connections are not exactly isotropic); the sensor
-    must read that internal part: |reading - N f| below 2 % of the load's size."""
+    must read that internal part: |reading - N f| below 1 % of the load's size (gauges; pad
+    distances 2 %)."""
     from models.statics import internal_rows
 
     r_e = load_params().geometry.plate_circumradius
@@ -174,7 +182,7 @@ def test_fig10_external_loads_through_the_hub_with_pads_held(reduced, calibratio
     err, true = np.array(err).T, np.array(true).T
     print(f"{signal}, pads held, columns Fx Fy Fz Mx My Mz: internal part of the reactions / "
           f"size\n", np.round(true, 4), "\nreading error / size\n", np.round(err, 4))
-    assert np.abs(err).max() < 0.02
+    assert np.abs(err).max() < EXTERNAL_LIMIT[signal]
 
 
 def _sprung_plate(red, pose):

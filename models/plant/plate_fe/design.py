@@ -22,7 +22,7 @@ DEFAULT_DESIGN = PARAMS / "plate.toml"
 #: design and the web-thickness variants the plant and the studies may use without a mesher
 BODIES = PARAMS / "plates"
 #: bump when the pipeline changes what a design produces (part of the cache key)
-PIPELINE_VERSION = "plate_fe-3"
+PIPELINE_VERSION = "plate_fe-4"
 _MM = schema.MM
 _N_PER_MM = schema.N_PER_MM
 
@@ -50,6 +50,8 @@ class PlateDesign:
     gauge_length: float
     gauge_end_clearance: float
     gauge_inset: float
+    gauge_grid_width: float
+    gauge_grid_lines: int
     youngs_modulus: float
     poissons_ratio: float
     density: float
@@ -122,6 +124,8 @@ PLATE_SCHEMA: dict[str, list[schema.Field]] = {
         _f("gauge_length_mm", "gauge_length", _MM, 0.1, 10.0),
         _f("gauge_end_clearance_mm", "gauge_end_clearance", _MM, 0.0, 10.0),
         _f("gauge_inset_mm", "gauge_inset", _MM, 0.01, 2.0),
+        _f("gauge_grid_width_mm", "gauge_grid_width", _MM, 0.0, 50.0),
+        _f("gauge_grid_lines", "gauge_grid_lines", 1, 1, 99, integer=True),
     ],
     "material": [
         _f("youngs_modulus_gpa", "youngs_modulus", 1e9, 1.0, 1000.0),
@@ -219,6 +223,13 @@ def _check_design(d: PlateDesign, where: str) -> None:
         (2 * d.gauge_inset < d.web_thickness and 2 * d.gauge_inset < d.thickness,
          f"[gauges] gauge_inset_mm = {d.gauge_inset * mm:g} must be below half the web "
          f"thickness ({d.web_thickness * mm:g} mm)"),
+        (d.gauge_grid_width <= d.thickness - 2 * d.gauge_inset + 1e-12,
+         f"[gauges] gauge_grid_width_mm = {d.gauge_grid_width * mm:g} must fit the slit face "
+         f"inside the insets: at most thickness_mm - 2 gauge_inset_mm = "
+         f"{(d.thickness - 2 * d.gauge_inset) * mm:g}"),
+        (d.gauge_grid_lines % 2 == 1 and (d.gauge_grid_lines > 1 or d.gauge_grid_width == 0),
+         f"[gauges] gauge_grid_lines = {d.gauge_grid_lines} must be odd (symmetric about the "
+         f"mid-plane, one line on it), and > 1 for a grid_width > 0"),
         (d.web_maxh <= d.maxh,
          f"[mesh] web_maxh_mm = {d.web_maxh * mm:g} must not exceed maxh_mm = {d.maxh * mm:g}"),
         (d.corner_maxh <= d.web_maxh,
@@ -365,17 +376,25 @@ def web_geometry(d: PlateDesign, s: int) -> dict:
 
 
 def gauge_layout(d: PlateDesign) -> tuple[np.ndarray, np.ndarray]:
-    """Virtual gauges: points (n_g, 2, 3) [m] (each gauge's two end points) and the bridge
-    coefficients (3, n_g): side signal = sum_g c[s, g] (u(P2) - u(P1)) . dir_g / length.
+    """Virtual gauges: sample lines (n_l, 2, 3) [m] (each line's two end points) and the
+    bridge coefficients (3, n_l): side signal = sum_l c[s, l] (u(P2) - u(P1)) . dir_l / length.
 
-    Per web: gauges along v (the web's axis) at the two ends of its free length ('lo' near
-    v0, 'hi' near v1), on both slit faces (inset), at the top and the bottom surface (inset).
+    Per web: one gauge along v (the web's axis) at each end of its free length ('lo' near
+    v0, 'hi' near v1) on each slit face (inset), 8 per side. A gauge reads the mean strain
+    over its grid, gauge_length along v by gauge_grid_width across the face's depth (z),
+    centred on the mid-plane: ``gauge_grid_lines`` lines evenly across it, each the
+    displacement difference of its ends (exact along v, sampled across z).
     The bridge (lo - hi) x (face A - face B), web 2 with the opposite sign (mirror image),
-    averaged over the 2 surfaces and 2 webs: the web's bending-moment gradient, i.e. the
-    side force; a uniform strain (web axial force = side shear) and a constant moment along
-    the web (side bending) cancel."""
+    averaged over the 2 webs: the web's bending-moment gradient, i.e. the side force; a
+    uniform strain (web axial force = side shear) and a constant moment along the web (side
+    bending) cancel. Symmetric about the mid-plane within each gauge: the out-of-plane
+    bending of the webs under F_z and the plate's own bending (strain ~ z) and the webs'
+    torsion warping (~ u z) cancel in every gauge, not only between a top and a bottom gauge
+    (point gauges at the corners read the mesh's asymmetry of these large out-of-plane
+    strains: 1.6 % of F_z on the internal channels, docs/plate_fe.md)."""
     pts, coef = [], []
-    zs = (d.thickness / 2 - d.gauge_inset, -(d.thickness / 2 - d.gauge_inset))
+    n_z = d.gauge_grid_lines
+    zs = (np.linspace(-0.5, 0.5, n_z) * d.gauge_grid_width) if n_z > 1 else np.zeros(1)
     for s in range(3):
         wg = web_geometry(d, s)
         m, e, n = wg["m"], wg["e"], wg["n"]
@@ -393,8 +412,8 @@ def gauge_layout(d: PlateDesign) -> tuple[np.ndarray, np.ndarray]:
                         p2 = m + u * e + (vb - vm) * n
                         pts.append([[*p1, z], [*p2, z]])
                         c = np.zeros(3)
-                        # (lo - hi) x (face A - face B), summed over 2 webs and 2 surfaces
-                        c[s] = sgn_w * end * face / (2 * 2 * 2)
+                        # (lo - hi) x (face A - face B), summed over 2 webs, mean over the grid
+                        c[s] = sgn_w * end * face / (2 * 2 * 2 * len(zs))
                         coef.append(c)
     return np.array(pts), np.array(coef).T
 

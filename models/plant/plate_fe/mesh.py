@@ -384,7 +384,8 @@ def draw_mesh(d: PlateDesign, path: str | Path, mesh=None, zoom_side: int = 0) -
             f"{d.web_maxh * 1e3:g} / slit ends {d.corner_maxh * 1e3:g} mm; webs "
             f"{d.web_thickness * 1e3:g} x {d.web_length * 1e3:g} mm, slits "
             f"{d.slit_width * 1e3:g} mm, spokes {d.spoke_width * 1e3:g} mm, T-bars "
-            f"{d.tbar_thickness * 1e3:g} mm; red: virtual gauges (top-surface lines)")
+            f"{d.tbar_thickness * 1e3:g} mm; red: virtual gauges (grids on the slit faces, "
+            f"seen from above)")
     fig.suptitle(info)
     fig.tight_layout()
     path = Path(path)

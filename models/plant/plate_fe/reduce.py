@@ -28,9 +28,13 @@ from .reduced import (
 )
 
 
+def _quiet(message: str) -> None:
+    pass
+
+
 def reduce_plate(d: PlateDesign, cache_dir: str | Path | None = None, refine: int = 0,
                  keep_full: bool = False, n_eigen: int = N_EIGEN_REPORTED,
-                 verbose: bool = False):
+                 verbose: bool = False, progress=None):
     """Mesh, reduce (HCB: hub + 3 pad interfaces, 18 static modes) and store the plate.
 
     Cached in ``cache_dir`` as ``plate_<hash>.npz`` (hash of design, refine, pipeline);
@@ -38,7 +42,9 @@ def reduce_plate(d: PlateDesign, cache_dir: str | Path | None = None, refine: in
     many times. With ``keep_full`` (no caching then) returns ``(reduced, full)`` where
     ``full`` holds the mesh, the FEMinterface, fes and the full static basis for checks.
     ``n_eigen`` fixed-interface eigenmodes are computed for their frequencies (0: none, for
-    design scans); they are not part of the stored basis.
+    design scans); they are not part of the stored basis. ``progress`` (a callable taking one
+    line, e.g. ``print``) is told each stage as it starts and how long the last one took:
+    the reduction takes minutes.
     """
     dm = d.refined(refine) if refine else d
     h = d.hash(refine)
@@ -52,14 +58,21 @@ def reduce_plate(d: PlateDesign, cache_dir: str | Path | None = None, refine: in
     import ngsolve as ngs
     from exudyn.FEM import ObjectFFRFreducedOrderInterface
 
+    say = _quiet if progress is None else progress
+    web = f"web {d.web_thickness * 1e3:g} mm"
     timings = {}
     t0 = time.perf_counter()
+    say(f"plate {h} ({web}): 1/5 meshing (netgen OCC)")
     mesh = mesh_plate(dm)
     timings["mesh_s"] = time.perf_counter() - t0
     n_tets, n_vertices = mesh.ne, mesh.nv
+    say(f"plate {h}: meshed, {n_tets} tets in {timings['mesh_s']:.0f} s; 2/5 assembling "
+        f"M and K")
     t1 = time.perf_counter()
     fem, bfM, bfK, fes, sets, area_w = _fem_from_mesh(dm, mesh)
     timings["assemble_s"] = time.perf_counter() - t1
+    say(f"plate {h}: assembled in {timings['assemble_s']:.0f} s; 3/5 Hurty-Craig-Bampton "
+        f"(18 static modes, {int(n_eigen)} fixed-interface eigenmodes)")
     t1 = time.perf_counter()
     with ngs.TaskManager():
         fem.ComputeHurtyCraigBamptonModesNGsolve(
@@ -79,9 +92,11 @@ def reduce_plate(d: PlateDesign, cache_dir: str | Path | None = None, refine: in
             for node, w in zip(sets[n], area_w[n], strict=True):
                 add[3 * node:3 * node + 3] += d.pad_insert_mass * w
         fem.massMatrix = (fem.massMatrix + sp.diags(add)).tocsr()
+    say(f"plate {h}: HCB in {timings['hcb_s']:.0f} s; 4/5 FFRF mass terms")
     t1 = time.perf_counter()
     cms = ObjectFFRFreducedOrderInterface(fem)
     timings["ffrf_terms_s"] = time.perf_counter() - t1
+    say(f"plate {h}: FFRF terms in {timings['ffrf_terms_s']:.0f} s; 5/5 markers and gauges")
 
     pos = fem.GetNodePositionsAsArray()
     a = pad_points(dm)
@@ -124,6 +139,8 @@ def reduce_plate(d: PlateDesign, cache_dir: str | Path | None = None, refine: in
               "timings_s": timings, "peak_rss_mb": _peak_rss_mb()})
     red.extension_matrix = side_length_jacobian(a) @ red.pad_modes()
     timings["total_s"] = time.perf_counter() - t0
+    say(f"plate {h}: reduced in {timings['total_s']:.0f} s, peak "
+        f"{red.info['peak_rss_mb'] / 1024:.1f} GB")
     if cache is not None and not keep_full and n_eigen == N_EIGEN_REPORTED:
         red.save(cache)
     if keep_full:

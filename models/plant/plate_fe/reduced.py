@@ -141,7 +141,8 @@ def reduced_for(design: PlateDesign, cache_dir: str | Path | None = None) -> Red
 
 def condensed(red: ReducedPlate) -> ReducedPlate:
     """The body with the pads' rotations condensed out statically: 9 modal coordinates, the
-    pad centres' displacements (pad_modes() = I). Exact in statics wherever the pads take
+    pad centres' displacements (pad_modes() = I), kept at three nodes, the pad centres.
+    Exact in statics wherever the pads take
     forces only (the legs' spherical joints): q = T u with T = K^-1 Phi^T (Phi K^-1 Phi^T)^-1
     minimises the strain energy for the pad displacements u. Dynamically it drops the pad
     rotations' own (kHz) modes. Every matrix transforms with T; the FFRF terms built on the
@@ -157,9 +158,16 @@ def condensed(red: ReducedPlate) -> ReducedPlate:
             "mXRefTildePsi": f["mXRefTildePsi"] @ t,
             "mXRefTildePsiTilde": f["mXRefTildePsiTilde"] @ b}
     sym = lambda a: 0.5 * (a + a.T)  # noqa: E731
+    # the kept nodes become the three pad centres (their modes: phi T = I) and the hub's
+    # nodes: a pad marker is then one node of weight 1 instead of four (Exudyn evaluates the
+    # mode basis only at the marker nodes; the FFRF mass terms are of the full mesh)
+    hub = red.node_modes.reshape(-1, 3, red.n_modes)[red.hub_nodes] @ t
+    modes = np.vstack([phi @ t, hub.reshape(-1, t.shape[1])])
     return dataclasses.replace(
         red, stiffness=sym(t.T @ red.stiffness @ t), mass_modal=sym(t.T @ red.mass_modal @ t),
-        ffrf=ffrf, node_modes=red.node_modes @ t, gauge_matrix=red.gauge_matrix @ t,
+        ffrf=ffrf, node_positions=np.vstack([red.pad_points, red.node_positions[red.hub_nodes]]),
+        node_modes=modes, pad_nodes=np.arange(3)[:, None], pad_weights=np.ones((3, 1)),
+        hub_nodes=3 + np.arange(len(red.hub_nodes)), gauge_matrix=red.gauge_matrix @ t,
         extension_matrix=red.extension_matrix @ t, info={**red.info, "condensed": True})
 
 
