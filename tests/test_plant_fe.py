@@ -160,33 +160,34 @@ def _standing(name, res):
         _f(res)[t < 0.5].mean(axis=0)
 
 
-@pytest.mark.parametrize("signal, limit", [("extension", 0.02), ("gauge", 0.035)])
-def test_fe_and_matched_springs_agree_on_the_standing_force_of_fig13b(pairs, signal, limit):
-    """Pad-distance signal: within 0.2 % (measured 0.15 %). Gauges: 2.8 %, because their
-    F_z cross-talk (1.57 % of a pure external F_z, mesh asymmetry: zero by symmetry) reads
-    the 13 N weight of plate and payload as ~0.1-0.2 N of internal force."""
+@pytest.mark.parametrize("signal", ["extension", "gauge"])
+def test_fe_and_matched_springs_agree_on_the_standing_force_of_fig13b(pairs, signal):
+    """Within 2 % with either signal (measured: pad distances 0.27 %, gauges 0.25 %). The
+    gauges' point layout read 2.75 % here: its F_z cross-talk (1.57 %) read the 13 N weight
+    of plate and payload as ~0.2 N of internal force; the grids across the slit faces'
+    depth cancel it (F_z 0.17 %)."""
     ref = _standing("fig13b", pairs["fig13b"]["springs"])
     fe = _standing("fig13b", pairs["fig13b"][signal])
     rel = np.linalg.norm(fe - ref) / np.linalg.norm(ref)
     print(f"fig13b standing force: springs {np.round(ref, 3)}, FE {signal} {np.round(fe, 3)}"
           f": {100 * rel:.2f} %")
-    assert rel < limit
+    assert rel < 0.02
 
 
-@pytest.mark.parametrize("signal, limits", [("extension", (0.02, 0.02, 0.03)),
-                                            ("gauge", (0.035, 0.035, 0.04))])
-def test_fe_and_matched_springs_agree_on_fig12(pairs, signal, limits):
-    """Every sample of the three fig12 runs, as a fraction of the standing force. With the
-    pad distances within 2 % at k = 15 and 10 N/mm; at k = 5 N/mm the oscillation's
-    transient differs by 2.3 % (the plates' different mass distribution). Gauges: their
-    F_z offset on top (see above)."""
-    for k, limit in zip((15, 10, 5), limits, strict=True):
+@pytest.mark.parametrize("signal", ["extension", "gauge"])
+def test_fe_and_matched_springs_agree_on_fig12(pairs, signal):
+    """Every sample of the three fig12 runs within 2 % of the standing force (measured,
+    gauges: 0.57, 0.85, 1.70 % at k = 15, 10, 5 N/mm; pad distances 0.28, 0.57, 1.42 %; the
+    readings' quantisation step is 0.28 % of it). The largest difference is in k = 5's
+    transient after the loop closes, where the damping matters: with the prototype's slit
+    damping on the matched springs instead of the FE plate's (see MATCHED) it was 2.3 %."""
+    for k in (15, 10, 5):
         run = pairs[f"fig12_k{k}"]
         ref = np.linalg.norm(_standing("fig12", run["springs"]))
         rel = np.abs(_f(run[signal]) - _f(run["springs"])).max() / ref
         print(f"fig12 k = {k}: FE {signal} vs springs max |df| = {100 * rel:.2f} % of the "
               f"standing {ref:.2f} N")
-        assert rel < limit
+        assert rel < 0.02
 
 
 # --- the paper's criteria on the FE plant (gear friction on, gauges) ---------------------
