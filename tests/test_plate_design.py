@@ -104,6 +104,24 @@ def test_cli_override_is_checked(capsys):
     assert "web_thickness_mm = 0.05 is out of range" in capsys.readouterr().err
 
 
+def test_cli_checks_every_web_before_reducing_any(monkeypatch, capsys):
+    def must_not_run(*a, **k):
+        raise AssertionError("reduced before every design was checked")
+
+    monkeypatch.setattr(cli, "reduce_plate", must_not_run)
+    assert cli.main(["--web-thickness-mm", "1.2", "0.05", "--no-draw"]) == 2
+    assert "web_thickness_mm = 0.05 is out of range" in capsys.readouterr().err
+
+
+def test_cli_reports_several_committed_webs_in_turn(capsys):
+    """Committed bodies need no mesher: two webs, two reports, the progress on stderr."""
+    assert cli.main(["--web-thickness-mm", "1.2", "2.0", "--no-draw"]) == 0
+    out = capsys.readouterr()
+    hashes = [P.load_design(web_thickness_mm=w).hash() for w in (1.2, 2.0)]
+    assert [ln.split()[1] for ln in out.out.splitlines() if ln.startswith("design ")] == hashes
+    assert "design 2/2: web 2 mm" in out.err
+
+
 def test_geometry_is_three_fold_symmetric(design):
     import numpy as np
 

@@ -31,8 +31,19 @@ def coarse(design):
 
     d = dataclasses.replace(design, maxh=COARSE[0] * 1e-3, web_maxh=COARSE[1] * 1e-3,
                               corner_maxh=COARSE[2] * 1e-3)
-    red, full = reduce_plate(d, None, keep_full=True, n_eigen=0)
+    lines = []
+    red, full = reduce_plate(d, None, keep_full=True, n_eigen=0, progress=lines.append)
+    full["progress"] = lines
     return d, red, full
+
+
+def test_the_reduction_shows_its_stages(coarse):
+    """Minutes per design at full size: every stage is told as it starts, the last line
+    says how long it all took."""
+    lines = coarse[2]["progress"]
+    starts = [next(i for i, ln in enumerate(lines) if f"{k}/5" in ln) for k in range(1, 6)]
+    assert starts == sorted(starts)
+    assert "reduced in" in lines[-1] and coarse[1].design_hash in lines[-1]
 
 
 def test_named_bores_give_the_interfaces(coarse):
