@@ -121,9 +121,17 @@ def test_fe_effective_internal_stiffness_is_servo_dominated_as_the_springs():
 # --- the FE plant against the spring plant with the FE plate's stiffness and mass --------
 
 #: the spring plate matched to the FE plate: its side stiffness (diagonal mean) as the slit
-#: stiffness, its mass as the plate's
-MATCHED = P.replace("sensor", slit_stiffness=float(np.diag(plate_fe.side_stiffness(RED)).mean())
-                    ).replace("inertia", plate_mass=float(RED.mass))
+#: stiffness, its mass as the plate's, and the FE plate's damping: the modal damping is
+#: stiffness-proportional (tau K, tau = the slit damping over the slit stiffness,
+#: plate_fe.slit_stiffness_damping), so the matched sides get tau k_s and the hub mount tau
+#: times the FE plate's vertical mount (the payload's bounce; the spring plate's mount
+#: stiffness, 20 N/mm, is the FE's vertical 21 N/mm already). With the prototype's slit
+#: damping (0.05 N s/mm against the FE's 0.18 N s/mm) fig12 k = 5 differed by 2.3 %.
+K_SIDE = float(np.diag(plate_fe.side_stiffness(RED)).mean())
+TAU = plate_fe.slit_stiffness_damping(P.sensor)
+MATCHED = P.replace("sensor", slit_stiffness=K_SIDE, slit_damping=TAU * K_SIDE).replace(
+    "inertia", plate_mass=float(RED.mass))
+MOUNT_Z = float(plate_fe.mount_and_side_springs(RED)["mount_rtz"][:, 2].mean())
 
 
 @pytest.fixture(scope="module")
@@ -133,12 +141,13 @@ def pairs():
     gearhead stuck (a dead band), and two plants that differ at all differ there by ~10-25 %
     (measured; even the default spring plate against the matched one: 9 %)."""
     pp = PP.without_friction()
+    spp = pp.replace("plate", hub_mount_damping=TAU * MOUNT_Z)
     out = {}
     scs = [load_scenario("fig13b"), *load_scenario("fig12").variants()]
     for sc in scs:
         out[sc.name] = {
             "springs": run_inprocess(dataclasses.replace(sc, plate="springs"), params=MATCHED,
-                                     plant_params=pp),
+                                     plant_params=spp),
             **{sig: run_inprocess(dataclasses.replace(sc, plate="fe"),
                                   plant_params=pp.replace("plate", fe_signal=sig))
                for sig in ("gauge", "extension")}}
@@ -151,33 +160,34 @@ def _standing(name, res):
         _f(res)[t < 0.5].mean(axis=0)
 
 
-@pytest.mark.parametrize("signal, limit", [("extension", 0.02), ("gauge", 0.035)])
-def test_fe_and_matched_springs_agree_on_the_standing_force_of_fig13b(pairs, signal, limit):
-    """Pad-distance signal: within 0.2 % (measured 0.15 %). Gauges: 2.8 %, because their
-    F_z cross-talk (1.57 % of a pure external F_z, mesh asymmetry: zero by symmetry) reads
-    the 13 N weight of plate and payload as ~0.1-0.2 N of internal force."""
+@pytest.mark.parametrize("signal", ["extension", "gauge"])
+def test_fe_and_matched_springs_agree_on_the_standing_force_of_fig13b(pairs, signal):
+    """Within 2 % with either signal (measured: pad distances 0.27 %, gauges 0.25 %). The
+    gauges' point layout read 2.75 % here: its F_z cross-talk (1.57 %) read the 13 N weight
+    of plate and payload as ~0.2 N of internal force; the grids across the slit faces'
+    depth cancel it (F_z 0.17 %)."""
     ref = _standing("fig13b", pairs["fig13b"]["springs"])
     fe = _standing("fig13b", pairs["fig13b"][signal])
     rel = np.linalg.norm(fe - ref) / np.linalg.norm(ref)
     print(f"fig13b standing force: springs {np.round(ref, 3)}, FE {signal} {np.round(fe, 3)}"
           f": {100 * rel:.2f} %")
-    assert rel < limit
+    assert rel < 0.02
 
 
-@pytest.mark.parametrize("signal, limits", [("extension", (0.02, 0.02, 0.03)),
-                                            ("gauge", (0.035, 0.035, 0.04))])
-def test_fe_and_matched_springs_agree_on_fig12(pairs, signal, limits):
-    """Every sample of the three fig12 runs, as a fraction of the standing force. With the
-    pad distances within 2 % at k = 15 and 10 N/mm; at k = 5 N/mm the oscillation's
-    transient differs by 2.3 % (the plates' different mass distribution). Gauges: their
-    F_z offset on top (see above)."""
-    for k, limit in zip((15, 10, 5), limits, strict=True):
+@pytest.mark.parametrize("signal", ["extension", "gauge"])
+def test_fe_and_matched_springs_agree_on_fig12(pairs, signal):
+    """Every sample of the three fig12 runs within 2 % of the standing force (measured,
+    gauges: 0.57, 0.85, 1.70 % at k = 15, 10, 5 N/mm; pad distances 0.28, 0.57, 1.42 %; the
+    readings' quantisation step is 0.28 % of it). The largest difference is in k = 5's
+    transient after the loop closes, where the damping matters: with the prototype's slit
+    damping on the matched springs instead of the FE plate's (see MATCHED) it was 2.3 %."""
+    for k in (15, 10, 5):
         run = pairs[f"fig12_k{k}"]
         ref = np.linalg.norm(_standing("fig12", run["springs"]))
         rel = np.abs(_f(run[signal]) - _f(run["springs"])).max() / ref
         print(f"fig12 k = {k}: FE {signal} vs springs max |df| = {100 * rel:.2f} % of the "
               f"standing {ref:.2f} N")
-        assert rel < limit
+        assert rel < 0.02
 
 
 # --- the paper's criteria on the FE plant (gear friction on, gauges) ---------------------
