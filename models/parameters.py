@@ -66,10 +66,11 @@ class Actuators:
 
 @dataclass(frozen=True)
 class Servo:
-    """Joint-level PD position servo."""
+    """Joint-level PD position servo, with integral action on the motor side if ki > 0."""
 
     kp: float  # [N m / rad]
     kd: float  # [N m s / rad]
+    ki: float = 0.0  # [N m / (rad s)] integral of the rotor's position error; 0: PD
 
 
 @dataclass(frozen=True)
@@ -170,6 +171,7 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
     "servo": (Servo, [
         _n("kp_nm_per_rad", "kp", 1.0, 0.0, 1e5, lo_open=True),
         _n("kd_nms_per_rad", "kd", 1.0, 0.0, 1e4),
+        schema.number("ki_nm_per_rad_s", "ki", 0.0, 1e6, 1.0, default=0.0),
     ]),
     "inertia": (Inertia, [
         _n("proximal_mass_kg", "proximal_mass", 1.0, 0.0, 100.0, lo_open=True),

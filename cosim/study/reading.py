@@ -34,6 +34,7 @@ KNOBS = {
     "plate_circumradius_mm": ("prototype", "geometry", "plate_circumradius_mm"),
     "kp_nm_per_rad": ("prototype", "servo", "kp_nm_per_rad"),
     "kd_nms_per_rad": ("prototype", "servo", "kd_nms_per_rad"),
+    "ki_nm_per_rad_s": ("prototype", "servo", "ki_nm_per_rad_s"),
     "law": ("prototype", "controller", "law"),
     "formulation": ("plant", "friction", "formulation"),
     "swing_gearheads_unpowered": ("plant", "friction", "swing_gearheads_unpowered"),

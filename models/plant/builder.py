@@ -86,6 +86,7 @@ class PlantHandles:
     oKT: list = field(default_factory=list)
     nRotors: list = field(default_factory=list)  # per geared joint
     oServos: list = field(default_factory=list)  # per driven joint
+    nServoStates: list = field(default_factory=list)  # PI servos: (set-point, integral) nodes
     oGears: list = field(default_factory=list)  # per geared joint
     oFriction: list = field(default_factory=list)  # per geared joint (models.plant.friction)
     nFrictionData: list = field(default_factory=list)  # stick-slip: the connectors' data nodes
@@ -333,6 +334,68 @@ def motor_torque_limit(p: Params, pp: PlantParams) -> float:
     return p.actuators.peak_torque / fr.forward_efficiency + fr.coulomb
 
 
+#: [kg m^2 or its analogue] the inertia of the PI servo's set-point and integral coordinates
+#: (their laws are a constraint and a first-order law; the initial accelerations of a
+#: constrained system need a regular mass matrix): the integral relaxes to its law in
+#: SERVO_STATE_INERTIA / 1 = 1 us, far below the step
+SERVO_STATE_INERTIA = 1e-6
+#: [N m/rad] and [s]: the set-point coordinate's spring to the set-point and its lag (a stepped
+#: set-point reached within a fraction of a step; a constraint's jump in one step fails
+#: Newton); the servo's torque deflects it by at most limit / stiffness = 3e-6 rad
+SETPOINT_STIFFNESS = 1e6
+SETPOINT_LAG = 1e-4
+#: symbolic PI servo functions by their constants (never freed, as _FORCES)
+_PI_FUNCTIONS: dict[tuple, object] = {}
+
+
+def add_pi_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int, nR: int,
+                 setpoint: float) -> int:
+    """A PID position servo on rotor node ``nR`` with integral action on the motor side (the
+    encoder is on the rotor); returns the object the stepper sets the set-point on.
+
+    Set-point: a coordinate s held at ``setpoint`` by a stiff spring-damper from ground (its
+    ``offset`` is the set-point, as the PD servo's connector's; it carries the servo's
+    reaction, so its force is the servo's, as the PD connector's).
+    Integral: a coordinate T [N m], the integral torque, with the first-order law
+    T_t = ki e + (ki / kp) (clip(g) - g), g = kp e + T, e = rotor - s (back-calculation
+    anti-windup: while g is past the limit the integral relaxes to the limit instead of
+    winding up, |T| <= limit), F = clip(g + kd rotor_t, -limit, limit), the torque on the
+    rotor -F (the derivative on the rotor's speed, as the PD servo's: a stepped set-point
+    kicks nothing). Exudyn's ObjectGenericODE2 over [rotor, s, T] with a symbolic force
+    function: all of it inside the implicit step."""
+    tmax = motor_torque_limit(p, pp)
+    kp, kd, ki = p.servo.kp, p.servo.kd, p.servo.ki
+    nS = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[setpoint]))
+    nT = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0]))
+    for n in (nS, nT):
+        mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=n, inertia=SERVO_STATE_INERTIA))
+    mS = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nS, coordinate=0))
+    oSet = mbs.AddObject(ei.CoordinateSpringDamper(
+        markerNumbers=[mGround, mS], stiffness=SETPOINT_STIFFNESS,
+        damping=SETPOINT_STIFFNESS * SETPOINT_LAG, offset=float(setpoint)))
+    o = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[nR, nS, nT]))
+    key = ("pi servo", kp, kd, ki, tmax)
+    f = _PI_FUNCTIONS.get(key)
+    if f is None:
+        from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+        def forceUserFunction(mbs, t, itemNumber, q, q_t):
+            q.SetVector([0.0] * 3)
+            q_t.SetVector([0.0] * 3)
+            e = q[0] - q[1]
+            g = kp * e + q[2]  # the proportional and integral part
+            f_s = symbolic_clip(g + kd * q_t[0], -tmax, tmax)
+            law = ki * e + (ki / kp) * (symbolic_clip(g, -tmax, tmax) - g) - q_t[2]
+            return [-f_s, f_s, law]
+
+        f = CreateSymbolicUserFunction(mbs, forceUserFunction, "forceUserFunction", o)
+        _PI_FUNCTIONS[key] = f
+    h.symbolic.append(f)
+    mbs.SetObjectParameter(o, "forceUserFunction", f)
+    h.nServoStates.append((nS, nT))
+    return oSet
+
+
 def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
                  link: tuple[int, int], q_rotor0: float, setpoint: float | None) -> None:
     """Rotor, gear and gear-train friction on coordinate ``link[1]`` of node ``link[0]`` (the
@@ -353,7 +416,9 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     mR = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nR, coordinate=0))
     mLink = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=link[0], coordinate=int(link[1])))
     h.nRotors.append(nR)
-    if setpoint is not None:
+    if setpoint is not None and p.servo.ki > 0.0:
+        h.oServos.append(add_pi_servo(mbs, p, pp, h, mGround, nR, float(setpoint)))
+    elif setpoint is not None:
         tmax = motor_torque_limit(p, pp)
         h.oServos.append(mbs.AddObject(ei.CoordinateSpringDamper(
             markerNumbers=[mGround, mR], stiffness=p.servo.kp, damping=p.servo.kd,
