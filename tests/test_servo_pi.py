@@ -62,3 +62,15 @@ def test_saturated_move_does_not_wind_up():
     # no windup overshoot: past the target by at most 10 % of the step more than the PD servo
     assert r[:, 1].max() - 20.0 < r_pd[:, 1].max() - 20.0 + 2.0
     assert abs(r[-1, 1] - 20.0) < 0.05 * 20.0
+
+
+def test_vanishing_integral_is_the_pd_servo():
+    """The PI servo's own coordinates (set-point, integral) change nothing else: with ki -> 0
+    the drive follows a moving set-point under a moving load as the PD servo does."""
+    rows = []
+    for ki in (0.0, 1e-9):
+        b = _bench(ki)
+        rows.append(b.run(0.5, target=lambda t: 0.05 * np.sin(6 * t),
+                          load=lambda t: 0.3 * np.sin(3 * t)))
+    assert np.abs(rows[1][:, 1] - rows[0][:, 1]).max() < 1e-5 * 0.05  # rotor [rad]
+    assert np.abs(rows[1][:, 4] - rows[0][:, 4]).max() < 1e-4 * 0.3  # motor torque [N m]

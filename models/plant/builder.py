@@ -87,6 +87,7 @@ class PlantHandles:
     nRotors: list = field(default_factory=list)  # per geared joint
     oServos: list = field(default_factory=list)  # per driven joint
     nServoStates: list = field(default_factory=list)  # PI servos: (set-point, integral) nodes
+    oIntegralTies: list = field(default_factory=list)  # PI servos: integral 0 (static start)
     oGears: list = field(default_factory=list)  # per geared joint
     oFriction: list = field(default_factory=list)  # per geared joint (models.plant.friction)
     nFrictionData: list = field(default_factory=list)  # stick-slip: the connectors' data nodes
@@ -392,6 +393,13 @@ def add_pi_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
         _PI_FUNCTIONS[key] = f
     h.symbolic.append(f)
     mbs.SetObjectParameter(o, "forceUserFunction", f)
+    # the servo is switched on at t = 0 with its integral empty: a tie holds T at 0 in the
+    # static start (models.plant.stepper), where the gearheads stick off their set-points by
+    # the encoder offsets and the integral's own equilibrium would be the saturated one
+    mT = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nT, coordinate=0))
+    h.oIntegralTies.append(mbs.AddObject(ei.CoordinateSpringDamper(
+        markerNumbers=[mGround, mT], stiffness=SETPOINT_STIFFNESS, damping=0.0, offset=0.0,
+        activeConnector=False)))
     h.nServoStates.append((nS, nT))
     return oSet
 

@@ -72,6 +72,13 @@ class DriveBench:
     def set_target(self, angle: float) -> None:
         """Servo set-point [rad] of the rotor (needs ``servo``)."""
         self.mbs.SetObjectParameter(self.h.oServos[0], "offset", float(angle))
+        if self.h.nServoStates:  # a PI servo's set-point coordinate takes it at once, as the
+            sd = self.mbs.systemData  # plant's stepper does (PlantStepper._jump_restart)
+            i = self.mbs.GetNodeODE2Index(self.h.nServoStates[0][0])
+            x, v = np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())
+            x[i], v[i] = float(angle), 0.0
+            sd.SetODE2Coordinates(list(x))
+            sd.SetODE2Coordinates_t(list(v))
 
     def set_load(self, torque: float) -> None:
         """External torque on the link [N m] (positive: along the joint angle)."""

@@ -112,6 +112,12 @@ class PlantStepper:
         self._setpoints = self.h.q0[drv] - self.h.offsets[drv]
         self._i_link = self.h.i_link
         self._tmax = motor_torque_limit(self.p, self.pp)
+        # PI servos (prototype.toml [servo] ki): their set-point and integral coordinates
+        st_nodes = np.array(self.h.nServoStates, dtype=int).reshape(-1, 2)
+        self._i_setpoint = np.array([self.mbs.GetNodeODE2Index(n) for n in st_nodes[:, 0]],
+                                    dtype=int)
+        self._i_integral = np.array([self.mbs.GetNodeODE2Index(n) for n in st_nodes[:, 1]],
+                                    dtype=int)
         self.friction = GearFriction(self.mbs, self.h, self.pp)
         self.friction.update(0.0)
         self.settled = self._settle()
@@ -149,13 +155,15 @@ class PlantStepper:
         sd = self.mbs.systemData
         start = [np.array(v) for v in sd.GetSystemState()]
         solver = exu.MainSolverStatic()
-        tie(self.mbs, self.h.oTies, True)  # the gearheads stick at their start angles
+        # the gearheads stick at their start angles; a PI servo's integral starts empty
+        ties = self.h.oTies + self.h.oIntegralTies
+        tie(self.mbs, ties, True)
         try:
             ok = solver.SolveSystem(self.mbs, ss)
         except Exception:  # Exudyn raises on a singular or diverging static problem
             ok = False
         finally:
-            tie(self.mbs, self.h.oTies, False)
+            tie(self.mbs, ties, False)
         state = [np.array(v) for v in sd.GetSystemState()]
         if not (ok and all(np.all(np.isfinite(v)) for v in state)):
             state = start
@@ -288,9 +296,10 @@ class PlantStepper:
         self._filter_records(t0)
         return True
 
-    def _servo_torques(self, qr: np.ndarray, vr: np.ndarray, setpoint: np.ndarray):
+    def _servo_torques(self, qr: np.ndarray, vr: np.ndarray, setpoint: np.ndarray,
+                       integral=0.0):
         sv, tmax = self.p.servo, self._tmax
-        return -np.clip(sv.kp * (qr - setpoint) + sv.kd * vr, -tmax, tmax)
+        return -np.clip(sv.kp * (qr - setpoint) + integral + sv.kd * vr, -tmax, tmax)
 
     def _jump_restart(self) -> None:
         """New set-points jump the servo torque: put the jump into the start-of-step
@@ -304,8 +313,15 @@ class PlantStepper:
         x, v = np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())
         ir = self._i_rotor
         acc = np.array(sd.GetODE2Coordinates_tt())
-        jump = self._servo_torques(x[ir], v[ir], setpoint) - self._servo_torques(x[ir], v[ir], old)
+        integral = x[self._i_integral] if len(self._i_integral) else 0.0
+        jump = (self._servo_torques(x[ir], v[ir], setpoint, integral)
+                - self._servo_torques(x[ir], v[ir], old, integral))
         acc[ir] += jump / self.p.actuators.rotor_inertia_at_joint
+        if len(self._i_setpoint):  # a PI servo's set-point coordinate takes the new one at once
+            x[self._i_setpoint], v[self._i_setpoint] = setpoint, 0.0
+            acc[self._i_setpoint] = 0.0
+            sd.SetODE2Coordinates(list(x))
+            sd.SetODE2Coordinates_t(list(v))
         sd.SetODE2Coordinates_tt(list(acc))
 
     def _filter_records(self, t0: float) -> None:
