@@ -340,11 +340,8 @@ def motor_torque_limit(p: Params, pp: PlantParams) -> float:
 #: constrained system need a regular mass matrix): the integral relaxes to its law in
 #: SERVO_STATE_INERTIA / 1 = 1 us, far below the step
 SERVO_STATE_INERTIA = 1e-6
-#: [N m/rad] and [s]: the set-point coordinate's spring to the set-point and its lag (a stepped
-#: set-point reached within a fraction of a step; a constraint's jump in one step fails
-#: Newton); the servo's torque deflects it by at most limit / stiffness = 3e-6 rad
-SETPOINT_STIFFNESS = 1e6
-SETPOINT_LAG = 1e-4
+#: [N m] per unit of the integral coordinate: the tie that holds it at 0 in the static start
+INTEGRAL_TIE_STIFFNESS = 1e6
 #: symbolic PI servo functions by their constants (never freed, as _FORCES)
 _PI_FUNCTIONS: dict[tuple, object] = {}
 
@@ -354,9 +351,11 @@ def add_pi_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     """A PID position servo on rotor node ``nR`` with integral action on the motor side (the
     encoder is on the rotor); returns the object the stepper sets the set-point on.
 
-    Set-point: a coordinate s held at ``setpoint`` by a stiff spring-damper from ground (its
+    Set-point: a coordinate s held at ``setpoint`` by a coordinate constraint from ground (its
     ``offset`` is the set-point, as the PD servo's connector's; it carries the servo's
-    reaction, so its force is the servo's, as the PD connector's).
+    reaction, so its force is the servo's, as the PD connector's). A new set-point must also
+    be put into s's coordinate before the step (models.plant.stepper, drive_bench): a
+    constraint's jump within one step fails Newton.
     Integral: a coordinate T [N m], the integral torque, with the first-order law
     T_t = ki e + (ki / kp) (clip(g) - g), g = kp e + T, e = rotor - s (back-calculation
     anti-windup: while g is past the limit the integral relaxes to the limit instead of
@@ -371,9 +370,8 @@ def add_pi_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     for n in (nS, nT):
         mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=n, inertia=SERVO_STATE_INERTIA))
     mS = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nS, coordinate=0))
-    oSet = mbs.AddObject(ei.CoordinateSpringDamper(
-        markerNumbers=[mGround, mS], stiffness=SETPOINT_STIFFNESS,
-        damping=SETPOINT_STIFFNESS * SETPOINT_LAG, offset=float(setpoint)))
+    oSet = mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[mGround, mS],
+                                                 offset=float(setpoint)))
     o = mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=[nR, nS, nT]))
     key = ("pi servo", kp, kd, ki, tmax)
     f = _PI_FUNCTIONS.get(key)
@@ -398,7 +396,7 @@ def add_pi_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     # the encoder offsets and the integral's own equilibrium would be the saturated one
     mT = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nT, coordinate=0))
     h.oIntegralTies.append(mbs.AddObject(ei.CoordinateSpringDamper(
-        markerNumbers=[mGround, mT], stiffness=SETPOINT_STIFFNESS, damping=0.0, offset=0.0,
+        markerNumbers=[mGround, mT], stiffness=INTEGRAL_TIE_STIFFNESS, damping=0.0, offset=0.0,
         activeConnector=False)))
     h.nServoStates.append((nS, nT))
     return oSet
