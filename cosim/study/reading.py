@@ -32,8 +32,12 @@ KNOBS = {
     "proximal_length_mm": ("prototype", "geometry", "proximal_length_mm"),
     "distal_length_mm": ("prototype", "geometry", "distal_length_mm"),
     "plate_circumradius_mm": ("prototype", "geometry", "plate_circumradius_mm"),
+    "base_inradius_mm": ("prototype", "geometry", "base_inradius_mm"),
+    "nominal_height_mm": ("prototype", "geometry", "nominal_height_mm"),
+    "motor_half_spacing_mm": ("prototype", "geometry", "motor_half_spacing_mm"),
     "kp_nm_per_rad": ("prototype", "servo", "kp_nm_per_rad"),
     "kd_nms_per_rad": ("prototype", "servo", "kd_nms_per_rad"),
+    "ki_nm_per_rad_s": ("prototype", "servo", "ki_nm_per_rad_s"),
     "law": ("prototype", "controller", "law"),
     "formulation": ("plant", "friction", "formulation"),
     "swing_gearheads_unpowered": ("plant", "friction", "swing_gearheads_unpowered"),
@@ -163,7 +167,10 @@ def failed_criteria(metrics: dict) -> list[str]:
 
 #: the searches of the reading, in their order (cosim/studies/)
 SEARCHES = ("reading_search", "reading_search_fig12", "reading_geometry",
-            "reading_friction", "reading_neighbourhood", "reading_plate")
+            "reading_friction", "reading_neighbourhood", "reading_plate", "reading_servo_pi",
+            "reading_servo_pi_frictionless", "reading_base", "reading_base_choices",
+            "reading_base_neighbourhood", "reading_base_friction", "reading_base_pi",
+            "reading_base_seeds")
 
 
 def plot_search(results: Path, path: Path) -> Path:
