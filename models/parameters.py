@@ -71,6 +71,9 @@ class Servo:
     kp: float  # [N m / rad]
     kd: float  # [N m s / rad]
     ki: float = 0.0  # [N m / (rad s)] integral of the rotor's position error; 0: PD
+    #: the set-point ramped linearly across each communication step from the previous target
+    #: to the new one (first-order hold); False: held, stepped at the sample (zero-order hold)
+    setpoint_ramp: bool = False
 
 
 @dataclass(frozen=True)
@@ -172,6 +175,7 @@ _SCHEMA: dict[str, tuple[type, list[schema.Field]]] = {
         _n("kp_nm_per_rad", "kp", 1.0, 0.0, 1e5, lo_open=True),
         _n("kd_nms_per_rad", "kd", 1.0, 0.0, 1e4),
         schema.number("ki_nm_per_rad_s", "ki", 0.0, 1e6, 1.0, default=0.0),
+        schema.flag("setpoint_ramp", "setpoint_ramp", default=False),
     ]),
     "inertia": (Inertia, [
         _n("proximal_mass_kg", "proximal_mass", 1.0, 0.0, 100.0, lo_open=True),

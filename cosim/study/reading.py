@@ -38,6 +38,7 @@ KNOBS = {
     "kp_nm_per_rad": ("prototype", "servo", "kp_nm_per_rad"),
     "kd_nms_per_rad": ("prototype", "servo", "kd_nms_per_rad"),
     "ki_nm_per_rad_s": ("prototype", "servo", "ki_nm_per_rad_s"),
+    "setpoint_ramp": ("prototype", "servo", "setpoint_ramp"),
     "law": ("prototype", "controller", "law"),
     "formulation": ("plant", "friction", "formulation"),
     "swing_gearheads_unpowered": ("plant", "friction", "swing_gearheads_unpowered"),

@@ -542,6 +542,46 @@ def add_pi_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     return oSet
 
 
+#: symbolic ramped-servo functions by their constants (never freed, as _FORCES)
+_RAMP_FUNCTIONS: dict[tuple, object] = {}
+
+
+def add_ramped_servo(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
+                     mR: int, setpoint: float) -> int:
+    """The saturating PD servo with its set-point ramped across each communication step
+    (prototype.toml [servo] setpoint_ramp: a first-order hold of the 20 ms commands); returns
+    the connector the stepper sets the ramp on.
+
+    A CoordinateSpringDamper ground -> rotor whose symbolic force takes the time argument:
+    F = clip(kp (u - s(t)) + kd v, -limit, limit), s(t) = offset - slope max(t_end - t, 0),
+    kp and kd baked into the expression tree, the connector's own ``offset`` the new
+    set-point, its ``damping`` the ramp's slope [rad/s] and its ``stiffness`` the step's end
+    time t_end [s] (models.plant.stepper sets the three before each communication step: s is
+    the previous set-point at the step's start and the new one at its end, evaluated by
+    Exudyn in C++ at every stage of the implicit steps). With slope 0 it is the PD servo."""
+    tmax = motor_torque_limit(p, pp)
+    kp, kd = p.servo.kp, p.servo.kd
+    o = mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[mGround, mR], stiffness=0.0,
+                                                damping=0.0, offset=float(setpoint)))
+    key = ("ramped servo", kp, kd, tmax)
+    f = _RAMP_FUNCTIONS.get(key)
+    if f is None:
+        from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+        esym = exu.symbolic
+
+        def springForceUserFunction(mbs, t, itemNumber, u, v, k, d, offset):
+            s = offset - d * esym.max(k - t, 0.0)
+            return symbolic_clip(kp * (u - s) + kd * v, -tmax, tmax)
+
+        f = CreateSymbolicUserFunction(mbs, springForceUserFunction,
+                                       "springForceUserFunction", o)
+        _RAMP_FUNCTIONS[key] = f
+    h.symbolic.append(f)
+    mbs.SetObjectParameter(o, "springForceUserFunction", f)
+    return o
+
+
 def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
                  link: tuple[int, int], q_rotor0: float, setpoint: float | None) -> None:
     """Rotor, gear and gear-train friction on coordinate ``link[1]`` of node ``link[0]`` (the
@@ -563,7 +603,12 @@ def add_gearhead(mbs, p: Params, pp: PlantParams, h: PlantHandles, mGround: int,
     mLink = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=link[0], coordinate=int(link[1])))
     h.nRotors.append(nR)
     if setpoint is not None and p.servo.ki > 0.0:
+        if p.servo.setpoint_ramp:
+            raise ValueError(f"prototype.toml [servo] setpoint_ramp = true is for the PD servo "
+                             f"only; ki_nm_per_rad_s = {p.servo.ki:g} (allowed with it: 0)")
         h.oServos.append(add_pi_servo(mbs, p, pp, h, mGround, nR, float(setpoint)))
+    elif setpoint is not None and p.servo.setpoint_ramp:
+        h.oServos.append(add_ramped_servo(mbs, p, pp, h, mGround, mR, float(setpoint)))
     elif setpoint is not None:
         tmax = motor_torque_limit(p, pp)
         h.oServos.append(mbs.AddObject(ei.CoordinateSpringDamper(

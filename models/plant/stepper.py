@@ -127,6 +127,7 @@ class PlantStepper:
         self.settled = self._settle()
         self.targets = self.h.q0.copy()
         self._applied = self.h.q0[drv] - self.h.offsets[drv]  # servo set-points the step saw
+        self._slopes = np.zeros(len(drv))  # the ramped servos' slopes [rad/s] (setpoint_ramp)
         self._wrench = np.zeros(6)  # the builder's loads
         self.calibration = calibration_matrix(self.p, self.pp)
         self.signal = SignalChain(self.pp.signal, np.zeros(3))
@@ -217,8 +218,9 @@ class PlantStepper:
         drv = self._driven
         setpoints = q[drv] - self.h.offsets[drv]
         # only the servos whose set-point moved (each call is a Python-to-C++ round trip)
-        for s in np.flatnonzero(setpoints != self._setpoints):
-            self.mbs.SetObjectParameter(self.h.oServos[s], "offset", float(setpoints[s]))
+        if not self.p.servo.setpoint_ramp:  # ramped: the step sets it (_ramp_restart)
+            for s in np.flatnonzero(setpoints != self._setpoints):
+                self.mbs.SetObjectParameter(self.h.oServos[s], "offset", float(setpoints[s]))
         self._setpoints = setpoints
 
     def set_external_wrench(self, wrench) -> None:
@@ -281,7 +283,10 @@ class PlantStepper:
         per sub-step, its friction levels set from the state before each (models.plant.friction:
         a Python callback inside Exudyn's solver would deadlock in hosts that embed Python,
         such as fmi-sim and ecos)."""
-        self._jump_restart()
+        if self.p.servo.setpoint_ramp:
+            self._ramp_restart(t0, t1)
+        else:
+            self._jump_restart()
         it = self.solver.it
         if self.friction.between_sub_steps:
             n = max(1, round((t1 - t0) / self._h))
@@ -304,6 +309,22 @@ class PlantStepper:
                        integral=0.0):
         sv, tmax = self.p.servo, self._tmax
         return -np.clip(sv.kp * (qr - setpoint) + integral + sv.kd * vr, -tmax, tmax)
+
+    def _ramp_restart(self, t0: float, t1: float) -> None:
+        """prototype.toml [servo] setpoint_ramp: the servos' set-points ramp linearly from the
+        ones the last step ended on (at t0) to the new ones (at t1), in the solver
+        (models.plant.builder.add_ramped_servo: offset = the new set-point, damping = the
+        slope, stiffness = t1). The set-point is continuous, so there is no jump to restart."""
+        drv = self._driven
+        setpoint = self.targets[drv] - self.h.offsets[drv]
+        old, self._applied = self._applied, setpoint
+        slope = (setpoint - old) / (t1 - t0)
+        for s in np.flatnonzero((slope != 0.0) | (self._slopes != 0.0)):
+            o = self.h.oServos[s]
+            self.mbs.SetObjectParameter(o, "offset", float(setpoint[s]))
+            self.mbs.SetObjectParameter(o, "damping", float(slope[s]))
+            self.mbs.SetObjectParameter(o, "stiffness", float(t1))
+        self._slopes = slope
 
     def _jump_restart(self) -> None:
         """New set-points jump the servo torque: put the jump into the start-of-step
