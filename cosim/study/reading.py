@@ -172,7 +172,8 @@ SEARCHES = ("reading_search", "reading_search_fig12", "reading_geometry",
             "reading_servo_pi_frictionless", "reading_base", "reading_base_choices",
             "reading_base_neighbourhood", "reading_base_friction", "reading_base_pi",
             "reading_base_seeds", "reading_servo_ramp", "reading_servo_ramp_soft",
-            "reading_base_ramp", "reading_base_ramp_frictionless")
+            "reading_base_ramp", "reading_base_ramp_frictionless",
+            "reading_servo_ramp_neighbourhood", "reading_servo_ramp_seeds")
 
 
 def plot_search(results: Path, path: Path) -> Path:
