@@ -31,3 +31,17 @@ def short_run(tmp_path_factory):
     sc = dataclasses.replace(load_scenario("fig13a"), end_time_s=0.4, move_time_s=0.4)
     out = tmp_path_factory.mktemp("results")
     return run_scenario(sc, out, ensure_fmus(), progress=False)
+
+
+@pytest.fixture
+def ecos_cli(tmp_path):
+    """The ecos CLI copied into tmp_path (fmus.hosts.ecos), or the test skipped saying what
+    is missing."""
+    from fmus.hosts import ecos
+
+    exe = ecos(tmp_path)
+    if exe is None:
+        pytest.skip("ecos is not installed: pip install ecospy==0.7.2 (the [dev] extra)")
+    if subprocess.run([exe, "--help"], capture_output=True).returncode != 0:
+        pytest.skip("the ecos CLI does not start: apt-get install -y libtbb12")
+    return exe

@@ -32,7 +32,7 @@ from cosim.engine.run import RECORD, ensure_fmus, run_scenario
 from cosim.engine.scenario import load_scenario
 from cosim.engine.ssp import cleanup, read_ssp, ssp_parameter_set
 from cosim.handoff.export import export_fmu, export_ssp, scenario_system
-from fmus.hosts import ecos, fmi_sim, python_host_env
+from fmus.hosts import fmi_sim, python_host_env
 from fmus.multirate.build import wrap
 from fmus.slave import ERROR, OK, FMUSlave
 
@@ -152,12 +152,8 @@ def read_ecos_csv(path: Path) -> dict[str, np.ndarray]:
     return cols
 
 
-def test_ecos_runs_the_package_multirate_as_our_master_in_jacobi(fmus, tmp_path):
-    exe = ecos(tmp_path)
-    if exe is None:
-        pytest.skip("ecos is not installed: pip install ecospy==0.7.2 (the [dev] extra)")
-    if subprocess.run([exe, "--help"], capture_output=True).returncode != 0:
-        pytest.skip("the ecos CLI does not start: apt-get install -y libtbb12")
+def test_ecos_runs_the_package_multirate_as_our_master_in_jacobi(fmus, tmp_path, ecos_cli):
+    exe = ecos_cli
     sc = short("jacobi")
     path = export_ssp(sc, tmp_path / "fig13c.ssp", fmus)
     out = tmp_path / "fig13c.csv"

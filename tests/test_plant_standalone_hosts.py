@@ -120,14 +120,11 @@ def test_fmi_sim_without_python_runs_the_single_fmu_of_fig13c_as_fmpy(fmus, tmp_
     assert np.ptp(ref["plant.f_i1"]) > 1.0  # the internal force control really acted
 
 
-def test_ecos_without_python_runs_the_jacobi_package_of_fig13c_as_cosim_run(fmus, tmp_path):
+def test_ecos_without_python_runs_the_jacobi_package_of_fig13c_as_cosim_run(fmus, tmp_path,
+                                                                             ecos_cli):
     from cosim.handoff.export import export_ssp
 
-    exe = ecos(tmp_path)
-    if exe is None:
-        pytest.skip("ecos is not installed: pip install ecospy==0.7.2 (the [dev] extra)")
-    if subprocess.run([exe, "--help"], capture_output=True).returncode != 0:
-        pytest.skip("the ecos CLI does not start: apt-get install -y libtbb12")
+    exe = ecos_cli
     import ecospy
 
     for f in (Path(ecospy.__file__).parent / "binaries").iterdir():  # its libraries too
