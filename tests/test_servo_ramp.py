@@ -70,3 +70,29 @@ def test_ramp_with_the_pi_servo_is_refused():
                                                           ki=5.0))
     with pytest.raises(ValueError, match="setpoint_ramp"):
         PlantStepper(params=p, plant_params=load_plant_params())
+
+
+def test_a_step_after_a_restore_equals_the_original():
+    """get_state / set_state with ramped servos: after the servos moved elsewhere and held
+    there, a restored state steps as it did the first time (the model's ramps are set anew,
+    not left at the later steps')."""
+    s = _stepper(True)
+    _track(s, 2)
+    start = s.get_state()
+
+    def hold(n: int) -> np.ndarray:
+        out = []
+        for _ in range(n):
+            s.set_targets(s.targets)
+            s.step(DT)
+            out.append(s.encoder_angles())
+        return np.array(out)
+
+    first = hold(3)
+    q = s.targets.copy()
+    q[0] += 0.02  # elsewhere, then held there (the last step's ramp is flat)
+    s.set_targets(q)
+    s.step(DT)
+    hold(2)
+    s.set_state(start)
+    assert np.abs(hold(3) - first).max() < 1e-9

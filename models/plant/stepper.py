@@ -432,6 +432,9 @@ class PlantStepper:
         sd.SetTime(s["time"])
         self.time = s["time"]
         self._applied = s["applied"].copy()
+        # ramped servos: the model holds the ramps of the steps after the saved one; unknown
+        # slopes make the next step set every servo's ramp anew
+        self._slopes = np.full_like(self._slopes, np.nan)
         self.signal.state = s["filter"].copy()
         self._pending = None if s["pending"] is None else (s["pending"][0].copy(),
                                                            s["pending"][1])
