@@ -112,8 +112,6 @@ class PlantStepper:
         drv = np.array(self.h.driven, dtype=int)
         # the servos' rotors: the first len(driven) gearheads
         self._driven, self._i_rotor = drv, self.h.i_rotor[:len(drv)]
-        # the servo set-points in the model (the builder's: the start angles)
-        self._setpoints = self.h.q0[drv] - self.h.offsets[drv]
         self._i_link = self.h.i_link
         self._tmax = motor_torque_limit(self.p, self.pp)
         # PI servos (prototype.toml [servo] ki): their set-point and integral coordinates
@@ -214,14 +212,14 @@ class PlantStepper:
         q = np.asarray(q_target, dtype=float)
         if q.shape != (9,) or not np.isfinite(q).all():
             raise ValueError(f"joint targets must be 9 finite angles [rad], got {q!r}")
-        self.targets = q.copy()
-        drv = self._driven
-        setpoints = q[drv] - self.h.offsets[drv]
-        # only the servos whose set-point moved (each call is a Python-to-C++ round trip)
+        # only the servos whose target moved (each call is a Python-to-C++ round trip); the
+        # model holds the last targets' set-points (the builder's: the start angles)
         if not self.p.servo.setpoint_ramp:  # ramped: the step sets it (_ramp_restart)
-            for s in np.flatnonzero(setpoints != self._setpoints):
-                self.mbs.SetObjectParameter(self.h.oServos[s], "offset", float(setpoints[s]))
-        self._setpoints = setpoints
+            drv = self._driven
+            for s in np.flatnonzero(q[drv] != self.targets[drv]):
+                self.mbs.SetObjectParameter(self.h.oServos[s], "offset",
+                                            float(q[drv[s]] - self.h.offsets[drv[s]]))
+        self.targets = q.copy()
 
     def set_external_wrench(self, wrench) -> None:
         """Force [N] and torque [N m] (6,) on the end effector (hub centre), world axes."""
