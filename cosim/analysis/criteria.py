@@ -4,9 +4,10 @@ A run set is the main job's paper set for one reading of the prototype: ``fig13a
 ``fig13b``, ``fig13c``, ``fig12_k15``, ``fig12_k10``, ``fig12_k5`` and ``payload``, each a
 series with the plant's columns (:data:`cosim.engine.run.RECORD`; the FMU runs and the
 in-process runs of :func:`cosim.engine.inprocess.run_inprocess` alike). :func:`score` returns
-one :class:`Criterion` per observation of the paper (section 6 of the digest, in the words of
-the reading issue), each with its measured value, its bound, pass or fail and its margin
-(positive when it holds; in the unit of the value). The tests and the studies use the same
+one :class:`Criterion` per observation of the paper (its Figs 12 and 13 and the payload
+statement of its section 4.4, as the README's criteria table states them), each with its
+measured value, its bound, pass or fail and its margin (positive when it holds; in the unit
+of the value). The tests and the studies use the same
 functions.
 
 The criteria:
